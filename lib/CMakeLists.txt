@@ -1,0 +1,36 @@
+add_library(hertzcont
+  hertzcont/core/check.cc
+  hertzcont/model/oscillator.cc
+  hertzcont/model/hertz_contact.cc
+  hertzcont/model/duffing_oscillator.cc
+  hertzcont/model/physical_rig.cc
+  hertzcont/analytic/exact_backbone.cc
+  hertzcont/analytic/multiple_scales.cc
+  hertzcont/fourier/harmonic_analyzer.cc
+  hertzcont/ode/time_integrator.cc
+  hertzcont/ode/steady_state.cc
+)
+add_library(hertzcont::hertzcont ALIAS hertzcont)
+target_include_directories(hertzcont PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(hertzcont
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
+          PkgConfig::FFTW3 $<BUILD_INTERFACE:hertzcont_warnings>)
+target_compile_features(hertzcont PUBLIC cxx_std_20)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS hertzcont EXPORT hertzcontTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY hertzcont DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(EXPORT hertzcontTargets NAMESPACE hertzcont:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hertzcont)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/hertzcontConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/hertzcontConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hertzcont)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hertzcontConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hertzcontConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/hertzcontConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hertzcont)

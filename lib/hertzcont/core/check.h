@@ -1,0 +1,26 @@
+#pragma once
+/// Input validation helpers: bad user input throws std::invalid_argument with a message
+/// naming the offending value; broken internal invariants use assert().
+#include <string>
+#include <string_view>
+
+namespace hertzcont {
+
+/// Formats a double with enough digits to round-trip (so error messages name the exact value).
+std::string FormatValue(double value);
+
+/// Appends "name = value must rule" to *why (if non-null) and returns false when !ok.
+bool CheckField(bool ok, std::string_view name, double value, std::string_view rule,
+                std::string* why);
+
+/// Throws std::invalid_argument(what) unless ok.
+void RequireArgument(bool ok, const std::string& what);
+
+/// Throws std::invalid_argument("<context>: <why>") when an options struct is invalid.
+template <typename Options>
+void RequireValid(const Options& options, std::string_view context) {
+  std::string why;
+  if (!options.IsValid(&why)) RequireArgument(false, std::string(context) + ": " + why);
+}
+
+}  // namespace hertzcont

@@ -1,0 +1,67 @@
+#include "hertzcont/model/hertz_contact.h"
+
+#include <cmath>
+
+#include "hertzcont/core/check.h"
+
+namespace hertzcont {
+
+HertzContact::HertzContact(double zeta) : zeta_(zeta) {
+  std::string why;
+  RequireArgument(CheckField(std::isfinite(zeta) && zeta >= 0.0, "zeta", zeta,
+                             "be finite and >= 0", &why),
+                  why);
+}
+
+double HertzContact::ElasticForce(double eta) {
+  const double u = 1.0 + 2.0 * eta / 3.0;
+  return u > 0.0 ? u * std::sqrt(u) : 0.0;
+}
+
+double HertzContact::ElasticStiffness(double eta) {
+  const double u = 1.0 + 2.0 * eta / 3.0;
+  return u > 0.0 ? std::sqrt(u) : 0.0;
+}
+
+void HertzContact::Force(const Vector& q, const Vector& v, ContactState s, Vector* f,
+                         Matrix* df_dq, Matrix* df_dv) const {
+  const bool open = (s & 1u) != 0;
+  if (f != nullptr) {
+    f->resize(1);
+    (*f)[0] = open ? 0.0 : ElasticForce(q[0]) + 2.0 * zeta_ * v[0];
+  }
+  if (df_dq != nullptr) {
+    df_dq->resize(1, 1);
+    (*df_dq)(0, 0) = open ? 0.0 : ElasticStiffness(q[0]);
+  }
+  if (df_dv != nullptr) {
+    df_dv->resize(1, 1);
+    (*df_dv)(0, 0) = open ? 0.0 : 2.0 * zeta_;
+  }
+}
+
+void HertzContact::Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const {
+  if (gap != nullptr) {
+    gap->resize(1);
+    (*gap)[0] = 1.0 + 2.0 * q[0] / 3.0;
+  }
+  if (dgap_dq != nullptr) {
+    dgap_dq->resize(1, 1);
+    (*dgap_dq)(0, 0) = 2.0 / 3.0;
+  }
+}
+
+double HertzContact::ContactLoad(double eta, double eta_dot) const {
+  return eta > kContactLossEta ? ElasticForce(eta) + 2.0 * zeta_ * eta_dot : 0.0;
+}
+
+double HertzContact::Hamiltonian(double eta, double eta_dot) {
+  const double u = std::max(0.0, 1.0 + 2.0 * eta / 3.0);
+  return 0.5 * eta_dot * eta_dot + 0.6 * u * u * std::sqrt(u) - eta;
+}
+
+HarmonicLoad HertzContact::Load(double sigma, double omega) {
+  return HarmonicLoad{Vector::Constant(1, 1.0), Vector::Constant(1, sigma), omega};
+}
+
+}  // namespace hertzcont

@@ -1,0 +1,31 @@
+#include "hertzcont/model/oscillator.h"
+
+namespace hertzcont {
+
+Vector HarmonicLoad::At(double tau) const { return mean + amplitude * std::cos(omega * tau); }
+
+void Oscillator::Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const {
+  if (gap != nullptr) gap->resize(0);
+  if (dgap_dq != nullptr) dgap_dq->resize(0, q.size());
+}
+
+ContactState Oscillator::StateAt(const Vector& q, const Vector& v) const {
+  const int n = num_contacts();
+  if (n == 0) return 0;
+  Vector gap;
+  Matrix gradient;
+  Gaps(q, &gap, &gradient);
+  ContactState s = 0;
+  for (int i = 0; i < n; ++i) {
+    const bool open = gap[i] < 0.0 || (gap[i] == 0.0 && gradient.row(i).dot(v) < 0.0);
+    if (open) s |= ContactState{1} << i;
+  }
+  return s;
+}
+
+void Oscillator::NaturalForce(const Vector& q, const Vector& v, Vector* f, Matrix* df_dq,
+                              Matrix* df_dv) const {
+  Force(q, v, StateAt(q, v), f, df_dq, df_dv);
+}
+
+}  // namespace hertzcont

@@ -1,0 +1,52 @@
+#pragma once
+/// The generic forced oscillator every solver works on, in dimensionless time tau:
+///   M q'' + f(q, q', s) = g(tau),   g(tau) = load.mean + load.amplitude cos(load.omega tau),
+/// where s says which unilateral contacts are open. Solvers see only this interface.
+#include <cstdint>
+
+#include "hertzcont/core/types.h"
+
+namespace hertzcont {
+
+/// Bit i set: unilateral contact i is open (the bodies have separated, no contact force).
+using ContactState = std::uint32_t;
+
+/// External load g(tau) = mean + amplitude cos(omega tau), dimensionless.
+struct HarmonicLoad {
+  Vector mean;
+  Vector amplitude;
+  double omega{1.0};  ///< excitation frequency over the linearised natural frequency
+
+  Vector At(double tau) const;
+};
+
+/// An N-degree-of-freedom oscillator M q'' + f(q, q', s) = g(tau) with optional unilateral
+/// contacts. Contact i is closed while its gap function gap_i(q) > 0 and open while < 0.
+class Oscillator {
+ public:
+  virtual ~Oscillator() = default;
+
+  virtual int num_dofs() const = 0;
+  /// The (constant, symmetric positive definite) mass matrix M.
+  virtual Matrix MassMatrix() const = 0;
+  /// Internal force f(q, v, s) and, when the pointers are non-null, its Jacobians.
+  virtual void Force(const Vector& q, const Vector& v, ContactState s, Vector* f, Matrix* df_dq,
+                     Matrix* df_dv) const = 0;
+
+  virtual int num_contacts() const { return 0; }
+  /// Gap functions (dimensionless), one per contact; gradient rows when non-null.
+  virtual void Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const;
+  /// True when f vanishes identically in state s: the motion M q'' = g(tau) is then integrated
+  /// in closed form (free flight) instead of numerically.
+  virtual bool IsForceFree(ContactState /*s*/) const { return false; }
+
+  /// The contact state a configuration implies: open where gap < 0, and where gap == 0 with the
+  /// bodies separating (gap rate < 0).
+  ContactState StateAt(const Vector& q, const Vector& v) const;
+  /// Force with the contact state implied by (q, v): the "natural" non-smooth force that
+  /// frequency-domain methods sample.
+  void NaturalForce(const Vector& q, const Vector& v, Vector* f, Matrix* df_dq,
+                    Matrix* df_dv) const;
+};
+
+}  // namespace hertzcont
