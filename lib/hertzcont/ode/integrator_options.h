@@ -1,0 +1,19 @@
+#pragma once
+/// Options of the CVODE time integration.
+#include <string>
+
+namespace hertzcont {
+
+enum class MultistepMethod { kAdams, kBdf };
+
+struct IntegratorOptions {
+  double relative_tolerance{1e-11};  ///< CVODE rtol
+  double absolute_tolerance{1e-13};  ///< CVODE atol, in units of the state (eta, eta')
+  long max_steps{2000000};           ///< steps per Advance() call
+  /// Adams (non-stiff, the default: the contact oscillator is not stiff) or BDF.
+  MultistepMethod method{MultistepMethod::kAdams};
+
+  bool IsValid(std::string* why) const;
+};
+
+}  // namespace hertzcont

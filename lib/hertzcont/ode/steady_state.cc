@@ -1,0 +1,169 @@
+#include "hertzcont/ode/steady_state.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "hertzcont/core/check.h"
+#include "hertzcont/fourier/harmonic_analyzer.h"
+
+namespace hertzcont {
+namespace {
+
+const char* TerminationName(SteadyStateTermination t) {
+  switch (t) {
+    case SteadyStateTermination::kNotCalled: return "not called";
+    case SteadyStateTermination::kConverged: return "converged";
+    case SteadyStateTermination::kMaxPeriods: return "max periods reached";
+    case SteadyStateTermination::kIntegratorFailure: return "integrator failure";
+  }
+  return "?";
+}
+
+double StateNorm(const OscillatorState& s) {
+  return std::max(s.q.lpNorm<Eigen::Infinity>(), s.v.lpNorm<Eigen::Infinity>());
+}
+
+double StateDistance(const OscillatorState& a, const OscillatorState& b) {
+  return std::max((a.q - b.q).lpNorm<Eigen::Infinity>(), (a.v - b.v).lpNorm<Eigen::Infinity>());
+}
+
+}  // namespace
+
+bool SteadyStateOptions::IsValid(std::string* why) const {
+  std::string sub;
+  if (!integrator.IsValid(&sub)) {
+    if (why != nullptr) *why = "integrator." + sub;
+    return false;
+  }
+  return CheckField(tolerance > 0.0 && tolerance < 1e-2, "tolerance", tolerance,
+                    "lie in (0, 1e-2)", why) &&
+         CheckField(max_periods >= 2, "max_periods", max_periods, "be >= 2", why) &&
+         CheckField(samples_per_period >= 8, "samples_per_period", samples_per_period, "be >= 8",
+                    why) &&
+         CheckField(num_harmonics >= 1 && 2 * num_harmonics < samples_per_period, "num_harmonics",
+                    num_harmonics, "lie in [1, samples_per_period / 2)", why);
+}
+
+std::string SteadyStateSummary::BriefReport() const {
+  return std::string("steady state: ") + TerminationName(termination) + " after " +
+         std::to_string(periods) + " periods, estimated error " + FormatValue(estimated_error) +
+         ", contraction " + FormatValue(contraction) + ", " + std::to_string(steps) +
+         " CVODE steps, " + FormatValue(seconds) + " s" + (message.empty() ? "" : " (" + message + ")");
+}
+
+PeriodicResponse FindSteadyState(const Oscillator& model, const HarmonicLoad& load,
+                                 const Vector& q, const Vector& v,
+                                 const SteadyStateOptions& options,
+                                 const SteadyStateProgress& progress) {
+  RequireValid(options, "SteadyStateOptions");
+  RequireArgument(std::isfinite(load.omega) && load.omega > 0.0,
+                  "FindSteadyState: omega = " + FormatValue(load.omega) + " must be > 0");
+  const auto start_time = std::chrono::steady_clock::now();
+  PeriodicResponse r;
+  r.omega = load.omega;
+  r.period = 2.0 * std::numbers::pi / load.omega;
+  SteadyStateSummary& summary = r.summary;
+  summary.message.clear();
+
+  TimeIntegrator integrator(model, load, options.integrator);
+  integrator.Reset(0.0, q, v);
+  OscillatorState previous = integrator.state();
+  double previous_step = INFINITY;
+  const auto finish = [&](SteadyStateTermination t) {
+    summary.termination = t;
+    summary.steps = integrator.num_steps();
+    summary.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  };
+
+  bool converged = false;
+  for (int k = 1; k <= options.max_periods; ++k) {
+    if (integrator.Advance(k * r.period) == AdvanceStatus::kFailed) {
+      summary.message = integrator.message();
+      summary.periods = k;
+      finish(SteadyStateTermination::kIntegratorFailure);
+      return r;
+    }
+    const OscillatorState& current = integrator.state();
+    const double step = StateDistance(current, previous) / std::max(1.0, StateNorm(current));
+    const double rho = step / previous_step;
+    // Linear convergence x_k - x* ~ rho^k: the remaining distance is step rho / (1 - rho).
+    // Until rho settles below 1 the step itself is the only honest estimate.
+    summary.contraction = rho;
+    summary.estimated_error = (rho < 1.0) ? step * std::max(rho / (1.0 - rho), 1.0) : step;
+    summary.periods = k;
+    if (progress) progress(k, summary.estimated_error);
+    if (k >= 3 && rho < 1.0 && summary.estimated_error <= options.tolerance) {
+      converged = true;
+      break;
+    }
+    previous = current;
+    previous_step = step;
+  }
+  if (!converged) {
+    summary.message = "the stroboscopic state did not settle to tolerance " +
+                      FormatValue(options.tolerance);
+    finish(SteadyStateTermination::kMaxPeriods);
+    return r;
+  }
+
+  // Sample the next period uniformly.
+  r.start = integrator.state();
+  const int n = options.samples_per_period;
+  r.tau.resize(static_cast<size_t>(n));
+  r.q0.resize(static_cast<size_t>(n));
+  r.v0.resize(static_cast<size_t>(n));
+  r.force0.resize(static_cast<size_t>(n));
+  Vector force;
+  for (int j = 0; j < n; ++j) {
+    const double t = r.start.tau + j * r.period / n;
+    if (j > 0 && integrator.Advance(t, &r.switches) == AdvanceStatus::kFailed) {
+      summary.message = integrator.message();
+      finish(SteadyStateTermination::kIntegratorFailure);
+      return r;
+    }
+    const OscillatorState& s = integrator.state();
+    model.Force(s.q, s.v, s.contacts, &force, nullptr, nullptr);
+    r.tau[static_cast<size_t>(j)] = t;
+    r.q0[static_cast<size_t>(j)] = s.q[0];
+    r.v0[static_cast<size_t>(j)] = s.v[0];
+    r.force0[static_cast<size_t>(j)] = force[0];
+  }
+  if (integrator.Advance(r.start.tau + r.period, &r.switches) == AdvanceStatus::kFailed) {
+    summary.message = integrator.message();
+    finish(SteadyStateTermination::kIntegratorFailure);
+    return r;
+  }
+  const HarmonicAnalyzer analyzer(n);
+  r.q0_harmonics = analyzer.Analyze(r.q0, options.num_harmonics);
+  r.force_harmonics = analyzer.Analyze(r.force0, options.num_harmonics);
+
+  // Extrema: from the sample before the extreme sample, integrate to where q0' changes sign.
+  const auto locate = [&](int k, int direction) {
+    const int from = (k - 1 + n) % n;
+    const double t_from = r.start.tau + from * r.period / n;
+    // Re-integrate from the period start to the bracket start (exactness over speed: it is one
+    // period at most).
+    integrator.Reset(r.start.tau, r.start.q, r.start.v);
+    if (from > 0) integrator.Advance(t_from);
+    StopCondition stop{[](double, const Vector&, const Vector& vel) { return vel[0]; },
+                       direction};
+    const double t_limit = t_from + 3.0 * r.period / n;
+    double best = r.q0[static_cast<size_t>(k)];
+    if (integrator.Advance(t_limit, nullptr, &stop) == AdvanceStatus::kStopped) {
+      const double located = integrator.state().q[0];
+      best = direction > 0 ? std::min(best, located) : std::max(best, located);
+    }
+    return best;
+  };
+  const auto min_it = std::min_element(r.q0.begin(), r.q0.end());
+  const auto max_it = std::max_element(r.q0.begin(), r.q0.end());
+  r.q0_min = locate(static_cast<int>(min_it - r.q0.begin()), +1);
+  r.q0_max = locate(static_cast<int>(max_it - r.q0.begin()), -1);
+  finish(SteadyStateTermination::kConverged);
+  return r;
+}
+
+}  // namespace hertzcont
