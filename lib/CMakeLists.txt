@@ -9,6 +9,7 @@ add_library(hertzcont
   hertzcont/fourier/harmonic_analyzer.cc
   hertzcont/ode/time_integrator.cc
   hertzcont/ode/steady_state.cc
+  hertzcont/ode/free_vibration.cc
 )
 add_library(hertzcont::hertzcont ALIAS hertzcont)
 target_include_directories(hertzcont PUBLIC

@@ -27,6 +27,7 @@ target_compile_definitions(reference_values_test PRIVATE
   HERTZCONT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/data/reference")
 target_link_libraries(reference_values_test PRIVATE nlohmann_json::nlohmann_json)
 
-#hertzcont_test(cli_test apps/cli_test.cc LABELS integration)
-#target_compile_definitions(cli_test PRIVATE HERTZCONT_CLI="$<TARGET_FILE:hertzcont_cli>")
-#add_dependencies(cli_test hertzcont_cli)
+hertzcont_test(cli_test apps/cli_test.cc LABELS integration)
+target_compile_definitions(cli_test PRIVATE HERTZCONT_CLI="$<TARGET_FILE:hertzcont_cli>")
+add_dependencies(cli_test hertzcont_cli)
+target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)

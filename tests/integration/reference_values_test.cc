@@ -18,7 +18,8 @@ nlohmann::json LoadReference() {
 }
 
 TEST(ReferenceValues, ExactBackboneMatchesIndependentQuadrature) {
-  for (const auto& point : LoadReference()["backbone"]) {
+  const nlohmann::json reference = LoadReference();  // must outlive the loop over its member
+  for (const auto& point : reference["backbone"]) {
     const BackbonePoint p = ExactBackbone(point["alpha"].get<double>());
     // The reference carries 15 significant digits and is itself accurate to 1e-14.
     EXPECT_NEAR(p.omega0, point["omega0"].get<double>(), 2e-15);

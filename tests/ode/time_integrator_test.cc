@@ -9,6 +9,7 @@
 #include "hertzcont/analytic/exact_backbone.h"
 #include "hertzcont/model/duffing_oscillator.h"
 #include "hertzcont/model/hertz_contact.h"
+#include "hertzcont/ode/free_vibration.h"
 
 namespace hertzcont {
 namespace {
@@ -64,17 +65,13 @@ TEST(TimeIntegrator, HamiltonianIsConservedOnAFreeRun) {
 }
 
 TEST(TimeIntegrator, MeasuredPeriodMatchesExactBackbone) {
-  // The period from velocity roots of a CVODE free run against the quadrature of eq. 11.
-  const HertzContact model(0.0);
+  // The period and maximum from velocity roots of a CVODE free run against the quadrature of
+  // eq. 8-11: two independent computations. CVODE at rtol 1e-11 gives about 1e-11 relative.
   for (double alpha : {0.05, 0.1, 0.3, 0.6, 0.9, 1.2, 1.4, 1.5}) {
-    TimeIntegrator integrator(model, HertzContact::Load(0.0, 1.0));
-    integrator.Reset(0.0, V1(-alpha), V1(0.0));
-    const StopCondition next_minimum = VelocityCrossing(+1);
-    ASSERT_EQ(integrator.Advance(20.0, nullptr, &next_minimum), AdvanceStatus::kStopped);
-    const double period = integrator.state().tau;
-    const double exact = ExactBackbone(alpha).period;
-    EXPECT_LT(std::abs(period - exact) / exact, 1e-9) << "alpha = " << alpha;
-    EXPECT_NEAR(integrator.state().q[0], -alpha, 1e-9);
+    const BackbonePoint integrated = IntegratedBackbone(alpha);
+    const BackbonePoint exact = ExactBackbone(alpha);
+    EXPECT_LT(std::abs(integrated.period - exact.period) / exact.period, 1e-9) << alpha;
+    EXPECT_NEAR(integrated.eta_max, exact.eta_max, 1e-9) << alpha;
   }
 }
 

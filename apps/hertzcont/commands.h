@@ -1,0 +1,22 @@
+#pragma once
+/// The subcommands of hertzcont, in the order --help lists them.
+#include <memory>
+#include <vector>
+
+#include "common.h"
+
+namespace hertzcont::app {
+
+std::unique_ptr<Command> MakePhysicalCommand();
+std::unique_ptr<Command> MakeBackboneCommand();
+std::unique_ptr<Command> MakeSimulateCommand();
+
+inline std::vector<std::unique_ptr<Command>> MakeCommands() {
+  std::vector<std::unique_ptr<Command>> commands;
+  commands.push_back(MakePhysicalCommand());
+  commands.push_back(MakeBackboneCommand());
+  commands.push_back(MakeSimulateCommand());
+  return commands;
+}
+
+}  // namespace hertzcont::app

@@ -1,0 +1,158 @@
+// The command-line contract of SPEC.md: bad input exits 2 with one line naming the value,
+// non-convergence exits 3 and prints no numbers, --json is one parseable document.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "hertzcont/analytic/exact_backbone.h"
+
+namespace {
+
+struct Result {
+  int status;
+  std::string out;
+  std::string err;
+};
+
+Result RunCli(const std::string& arguments) {
+  // ctest runs the tests of this file in parallel: each call has a stderr file of its own.
+  std::string err_file = testing::TempDir() + "hertzcont_cli_XXXXXX";
+  const int fd = mkstemp(err_file.data());
+  close(fd);
+  const std::string command = std::string(HERTZCONT_CLI) + " " + arguments + " 2>" + err_file;
+  FILE* pipe = popen(command.c_str(), "r");
+  Result r{-1, "", ""};
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
+  const int raw = pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  std::ifstream in(err_file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.err = ss.str();
+  std::remove(err_file.c_str());
+  return r;
+}
+
+int Lines(const std::string& s) {
+  int lines = 0;
+  for (char c : s) lines += c == '\n';
+  return lines;
+}
+
+struct BadInput {
+  const char* arguments;
+  const char* named;  // the offending value, which the one-line message must contain
+};
+
+TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
+  const BadInput cases[] = {
+      {"backbone --alpha 1.6", "--alpha = 1.6"},
+      {"backbone --alpha 0", "--alpha = 0"},
+      {"backbone --alpha abc", "abc"},
+      {"backbone --method euler", "euler"},
+      {"backbone --frobnicate 3", "--frobnicate"},
+      {"physical --radius -0.001", "--radius = -0.001"},
+      {"physical --mass 0", "--mass = 0"},
+      {"physical --damping -5", "--damping = -5"},
+      {"physical --poisson 0.6", "--poisson = 0.6"},
+      {"physical --youngs-plane -2e9", "--youngs-plane = -2e+09"},
+      {"physical --hertz-constant twice", "twice"},
+      {"physical --material unobtanium", "unobtanium"},
+      {"simulate --zeta -0.1", "--zeta = -0.1"},
+      {"simulate --sigma -0.01", "--sigma = -0.01"},
+      {"simulate --omega 0", "--omega = 0"},
+      {"simulate --periods 0", "--periods = 0"},
+      {"simulate --samples-per-period 4", "--samples-per-period = 4"},
+      {"simulate --steady-state --free", "--steady-state"},
+      {"simulate --csv /nonexistent/dir/x.csv --periods 1", "/nonexistent/dir/x.csv"},
+      {"", "subcommand"},
+  };
+  for (const BadInput& c : cases) {
+    const Result r = RunCli(c.arguments);
+    EXPECT_EQ(r.status, 2) << c.arguments << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.named), std::string::npos) << c.arguments << ": " << r.err;
+    EXPECT_EQ(Lines(r.err), 1) << c.arguments << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << c.arguments;
+  }
+}
+
+TEST(Cli, NonConvergenceExitsThreeAndPrintsNoNumbers) {
+  const Result r = RunCli("simulate --steady-state --max-periods 3 --json");
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("not converged"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+}
+
+TEST(Cli, BackboneJsonCarriesFullPrecision) {
+  const Result r = RunCli("backbone --alpha 0.3 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "exact");
+  // The printed number must round-trip to the library's double exactly.
+  EXPECT_EQ(j["omega0"].get<double>(), hertzcont::ExactBackbone(0.3).omega0);
+  EXPECT_EQ(j["eta_max"].get<double>(), hertzcont::ExactBackbone(0.3).eta_max);
+}
+
+TEST(Cli, BackboneMethodsAgreeWithinTheirAccuracy) {
+  // cvode against exact: 1e-9 (tests/ode); multiple scales: O(alpha^3) = 2e-3 alpha^3.
+  const auto omega = [](const std::string& method) {
+    const Result r = RunCli("backbone --alpha 0.6 --json --method " + method);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out)["omega0"].get<double>();
+  };
+  const double exact = omega("exact");
+  EXPECT_NEAR(omega("cvode"), exact, 1e-9);
+  EXPECT_NEAR(omega("multiple-scales"), exact, 3e-3 * 0.216);
+}
+
+TEST(Cli, PhysicalJsonHasTheSpecKeys) {
+  const Result r = RunCli("physical --radius 0.005 --damping 208 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* key : {"k", "k_prime", "z0", "omega_n", "f_n", "zeta"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  // zeta = C'' / (2 M omega_N) with the reported omega_N.
+  EXPECT_NEAR(j["zeta"].get<double>(), 208.0 / (2 * 10.4 * j["omega_n"].get<double>()), 1e-15);
+}
+
+TEST(Cli, SimulateMarksContactLossEventsInTheCsv) {
+  const std::string csv = testing::TempDir() + "hertzcont_cli_flight_" + std::to_string(getpid()) + ".csv";
+  const Result r = RunCli("simulate --sigma 0.5 --zeta 0.05 --omega 0.8 --periods 30 --csv " + csv +
+                       " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["contact_loss"].get<bool>());
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "tau,eta,eta_dot,load,contact,event");
+  int losses = 0, recontacts = 0;
+  while (std::getline(in, line)) {
+    losses += line.find(",contact-loss") != std::string::npos;
+    recontacts += line.find(",recontact") != std::string::npos;
+  }
+  EXPECT_GT(losses, 0);
+  EXPECT_EQ(static_cast<size_t>(losses + recontacts), j["events"].size());
+}
+
+TEST(Cli, DefaultRunsArePaperRig) {
+  const Result r = RunCli("physical --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["radius"].get<double>(), 9e-3);
+  EXPECT_DOUBLE_EQ(j["mass"].get<double>(), 10.4);
+  EXPECT_EQ(RunCli("backbone").status, 0);
+}
+
+}  // namespace
