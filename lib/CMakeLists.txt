@@ -10,6 +10,7 @@ add_library(hertzcont
   hertzcont/ode/time_integrator.cc
   hertzcont/ode/steady_state.cc
   hertzcont/ode/free_vibration.cc
+  hertzcont/continuation/continue.cc
 )
 add_library(hertzcont::hertzcont ALIAS hertzcont)
 target_include_directories(hertzcont PUBLIC

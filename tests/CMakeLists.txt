@@ -22,6 +22,7 @@ hertzcont_test(multiple_scales_test analytic/multiple_scales_test.cc)
 hertzcont_test(harmonic_analyzer_test fourier/harmonic_analyzer_test.cc)
 hertzcont_test(time_integrator_test ode/time_integrator_test.cc)
 hertzcont_test(steady_state_test ode/steady_state_test.cc)
+hertzcont_test(continue_test continuation/continue_test.cc)
 hertzcont_test(reference_values_test integration/reference_values_test.cc LABELS integration)
 target_compile_definitions(reference_values_test PRIVATE
   HERTZCONT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/data/reference")

@@ -1,0 +1,30 @@
+#pragma once
+/// Options of the pseudo-arclength continuation.
+#include <limits>
+#include <string>
+
+namespace hertzcont {
+
+struct ContinuationOptions {
+  double initial_step{0.02};    ///< arclength of the first step (in the (u, lambda) norm)
+  double min_step{1e-7};        ///< below this a failing step ends the run
+  double max_step{0.5};         ///< upper bound of the arclength step
+  double lambda_min{-std::numeric_limits<double>::infinity()};  ///< stop below
+  double lambda_max{std::numeric_limits<double>::infinity()};   ///< stop above
+  int direction{+1};            ///< initial sign of d lambda / ds
+  int max_points{5000};
+  int max_newton_iterations{8};
+  /// Newton stops when its estimated error (inf-norm of the remaining correction) is below.
+  double newton_tolerance{1e-11};
+  /// Newton iterations the step controller aims at: fewer grow the step, more shrink it.
+  int target_newton_iterations{3};
+  double max_tangent_angle{0.35};  ///< radians between successive tangents (else the step halves)
+  double max_step_growth{2.0};
+  bool locate_events{true};
+  /// Events are bisected along the branch until the arclength bracket is below this.
+  double event_tolerance{1e-9};
+
+  bool IsValid(std::string* why) const;
+};
+
+}  // namespace hertzcont

@@ -1,0 +1,36 @@
+#pragma once
+/// A one-parameter family of nonlinear equations F(u, lambda) = 0, F: R^n x R -> R^n, the only
+/// thing the continuation driver knows. Periodic-orbit discretisations implement it.
+#include <string>
+
+#include "hertzcont/core/types.h"
+
+namespace hertzcont {
+
+/// Kind of a scalar test function whose sign changes mark events along a branch.
+enum class MonitorKind { kGrazing, kStability, kOther };
+
+class ContinuationProblem {
+ public:
+  virtual ~ContinuationProblem() = default;
+
+  virtual int num_unknowns() const = 0;
+  /// Residual F and, where the pointers are non-null, dF/du (n x n) and dF/dlambda. Returns
+  /// false when F cannot be evaluated at (u, lambda); outputs are then unspecified.
+  virtual bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
+                        Vector* jacobian_lambda) const = 0;
+
+  /// Scalar test functions located by the driver where they change sign (e.g. eta_min + 3/2).
+  virtual int num_monitors() const { return 0; }
+  virtual MonitorKind monitor_kind(int /*i*/) const { return MonitorKind::kOther; }
+  virtual void Monitors(const Vector& /*u*/, double /*lambda*/, Vector* values) const {
+    values->resize(0);
+  }
+
+  /// Called on each accepted point: may refine the discretisation (and change n). Returns
+  /// true when it did; Remap() then carries vectors of the old size to the new one.
+  virtual bool Adapt(const Vector& /*u*/, double /*lambda*/) { return false; }
+  virtual Vector Remap(const Vector& v) const { return v; }
+};
+
+}  // namespace hertzcont

@@ -1,0 +1,437 @@
+#include "hertzcont/continuation/continue.h"
+
+#include <Eigen/LU>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "hertzcont/core/check.h"
+
+namespace hertzcont {
+namespace {
+
+const char* TerminationName(ContinuationTermination t) {
+  switch (t) {
+    case ContinuationTermination::kNotCalled: return "not called";
+    case ContinuationTermination::kReachedBoundary: return "reached the parameter bound";
+    case ContinuationTermination::kMaxPoints: return "max points reached";
+    case ContinuationTermination::kStepTooSmall: return "step too small";
+    case ContinuationTermination::kInitialPointFailed: return "initial point did not converge";
+  }
+  return "?";
+}
+
+// Buffers of the Newton and tangent solves, sized once per discretisation (no allocation in
+// the Newton loop).
+struct Workspace {
+  int n = -1;
+  Vector residual, jacobian_lambda, rhs, delta, y_trial;
+  Matrix jacobian, bordered;
+  Eigen::PartialPivLU<Matrix> lu;
+  int evaluations = 0;
+
+  void Resize(int size) {
+    if (size == n) return;
+    n = size;
+    residual.resize(n);
+    jacobian_lambda.resize(n);
+    jacobian.resize(n, n);
+    rhs.resize(n + 1);
+    delta.resize(n + 1);
+    y_trial.resize(n + 1);
+    bordered.resize(n + 1, n + 1);
+    lu = Eigen::PartialPivLU<Matrix>(n + 1);
+  }
+};
+
+// Newton convergence test from the observed contraction: with theta = |d_k| / |d_(k-1)| < 1
+// the remaining error is at most |d_k| theta / (1 - theta).
+struct NewtonMonitor {
+  double tolerance;
+  double previous = INFINITY;
+  int iteration = 0;
+
+  enum Verdict { kContinue, kConverged, kDiverged };
+  Verdict Update(double step) {
+    ++iteration;
+    const double theta = step / previous;
+    previous = step;
+    if (!std::isfinite(step)) return kDiverged;
+    if (step <= 0.1 * tolerance) return kConverged;
+    if (iteration >= 2) {
+      if (theta >= 1.0 && iteration >= 3) return kDiverged;
+      if (theta < 1.0 && step * theta / (1.0 - theta) <= tolerance) return kConverged;
+    }
+    return kContinue;
+  }
+};
+
+bool Evaluate(const ContinuationProblem& problem, Workspace& ws, const Vector& y) {
+  ++ws.evaluations;
+  const int n = ws.n;
+  return problem.Evaluate(y.head(n), y[n], &ws.residual, &ws.jacobian, &ws.jacobian_lambda) &&
+         ws.residual.allFinite() && ws.jacobian.allFinite() && ws.jacobian_lambda.allFinite();
+}
+
+void FillBordered(Workspace& ws, const Vector& border) {
+  const int n = ws.n;
+  ws.bordered.topLeftCorner(n, n) = ws.jacobian;
+  ws.bordered.topRightCorner(n, 1) = ws.jacobian_lambda;
+  ws.bordered.row(n) = border.transpose();
+}
+
+// Newton on {F(y) = 0, t . (y - y_pred) = 0} from y = y_pred.
+bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
+             const Vector& y_pred, const ContinuationOptions& options, Vector* y,
+             int* iterations) {
+  const int n = ws.n;
+  *y = y_pred;
+  NewtonMonitor monitor{options.newton_tolerance};
+  for (int k = 0; k < options.max_newton_iterations; ++k) {
+    if (!Evaluate(problem, ws, *y)) return false;
+    FillBordered(ws, t);
+    ws.rhs.head(n) = -ws.residual;
+    ws.rhs[n] = -t.dot(*y - y_pred);
+    ws.lu.compute(ws.bordered);
+    ws.delta.noalias() = ws.lu.solve(ws.rhs);
+    *y += ws.delta;
+    *iterations = k + 1;
+    switch (monitor.Update(ws.delta.lpNorm<Eigen::Infinity>())) {
+      case NewtonMonitor::kConverged: return true;
+      case NewtonMonitor::kDiverged: return false;
+      case NewtonMonitor::kContinue: break;
+    }
+  }
+  return false;
+}
+
+// Unit tangent at y, oriented so that t . orientation > 0.
+bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
+             const Vector& orientation, Vector* t) {
+  const int n = ws.n;
+  if (!Evaluate(problem, ws, y)) return false;
+  FillBordered(ws, orientation);
+  ws.rhs.setZero();
+  ws.rhs[n] = 1.0;
+  ws.lu.compute(ws.bordered);
+  *t = ws.lu.solve(ws.rhs);
+  const double norm = t->norm();
+  if (!std::isfinite(norm) || norm == 0.0) return false;
+  *t /= norm;
+  return true;
+}
+
+Vector MonitorsAt(const ContinuationProblem& problem, const Vector& y) {
+  Vector values;
+  const int n = static_cast<int>(y.size()) - 1;
+  problem.Monitors(y.head(n), y[n], &values);
+  return values;
+}
+
+BranchPoint MakePoint(const ContinuationProblem& problem, const Vector& y, const Vector& t,
+                      int iterations) {
+  const int n = static_cast<int>(y.size()) - 1;
+  return BranchPoint{y.head(n), y[n], t, MonitorsAt(problem, y), iterations};
+}
+
+Vector Stack(const Vector& u, double lambda) {
+  Vector y(u.size() + 1);
+  y << u, lambda;
+  return y;
+}
+
+// The branch between point a (with tangent ta) and arclength h is parametrised by s: the
+// corrector on the hyperplane through y_a + s t_a orthogonal to t_a.
+struct Segment {
+  const ContinuationProblem& problem;
+  Workspace& ws;
+  const ContinuationOptions& options;
+  Vector ya, ta;
+
+  bool At(double s, Vector* y, Vector* t) const {
+    int iterations = 0;
+    const Vector pred = ya + s * ta;
+    if (!Correct(problem, ws, ta, pred, options, y, &iterations)) return false;
+    return t == nullptr || Tangent(problem, ws, *y, ta, t);
+  }
+};
+
+// Illinois false position for g(s) = 0 on [a, b] with g(a) g(b) < 0.
+template <typename G>
+bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance, double* root,
+              double* bracket) {
+  int side = 0;
+  for (int iteration = 0; iteration < 80; ++iteration) {
+    double s = (a * gb - b * ga) / (gb - ga);
+    if (!(s > a && s < b)) s = 0.5 * (a + b);
+    double gs;
+    if (!g(s, &gs)) return false;
+    if (gs == 0.0 || b - a < tolerance) {
+      *root = s;
+      *bracket = b - a;
+      return true;
+    }
+    if ((gs < 0.0) == (ga < 0.0)) {
+      a = s;
+      ga = gs;
+      if (side == -1) gb *= 0.5;
+      side = -1;
+    } else {
+      b = s;
+      gb = gs;
+      if (side == +1) ga *= 0.5;
+      side = +1;
+    }
+    // The bracket must shrink even when one end stays put: fall back to bisection then.
+    if (iteration % 8 == 7) {
+      const double mid = 0.5 * (a + b);
+      double gm;
+      if (!g(mid, &gm)) return false;
+      if ((gm < 0.0) == (ga < 0.0)) {
+        a = mid;
+        ga = gm;
+      } else {
+        b = mid;
+        gb = gm;
+      }
+    }
+  }
+  *root = (a * gb - b * ga) / (gb - ga);
+  *bracket = b - a;
+  return b - a < tolerance;
+}
+
+EventType TypeOf(MonitorKind kind) {
+  switch (kind) {
+    case MonitorKind::kGrazing: return EventType::kGrazing;
+    case MonitorKind::kStability: return EventType::kStabilityChange;
+    case MonitorKind::kOther: return EventType::kOther;
+  }
+  return EventType::kOther;
+}
+
+// Locates the sign changes of the tangent's lambda component (folds) and of each monitor
+// between points a and b (b at arclength h from a along ta).
+void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
+                  const ContinuationOptions& options, const BranchPoint& a, const BranchPoint& b,
+                  double h, int index, std::vector<Event>* events) {
+  const Segment segment{problem, ws, options, Stack(a.u, a.lambda), a.tangent};
+  const int n = static_cast<int>(a.u.size());
+  std::vector<std::pair<int, std::pair<double, double>>> changes;  // (monitor or -1, values)
+  if (a.tangent[n] * b.tangent[n] < 0.0) changes.push_back({-1, {a.tangent[n], b.tangent[n]}});
+  for (int i = 0; i < a.monitors.size() && i < b.monitors.size(); ++i) {
+    if (a.monitors[i] * b.monitors[i] < 0.0) changes.push_back({i, {a.monitors[i], b.monitors[i]}});
+  }
+  for (const auto& [which, values] : changes) {
+    Vector y, t;
+    const auto g = [&](double s, double* value) {
+      if (!segment.At(s, &y, which < 0 ? &t : nullptr)) return false;
+      *value = which < 0 ? t[n] : MonitorsAt(problem, y)[which];
+      return true;
+    };
+    double root = 0.5 * h, bracket = h;
+    const bool found =
+        FindRoot(g, 0.0, values.first, h, values.second, options.event_tolerance, &root, &bracket);
+    Event event;
+    event.type = which < 0 ? EventType::kFold : TypeOf(problem.monitor_kind(which));
+    event.monitor = which;
+    event.after_point = index;
+    event.located = found;
+    event.bracket = bracket;
+    if (segment.At(root, &y, &t)) {
+      event.point = MakePoint(problem, y, t, 0);
+    } else {
+      event.located = false;
+      event.point = a;
+    }
+    events->push_back(std::move(event));
+  }
+}
+
+}  // namespace
+
+bool ContinuationOptions::IsValid(std::string* why) const {
+  return CheckField(initial_step > 0.0, "initial_step", initial_step, "be > 0", why) &&
+         CheckField(min_step > 0.0 && min_step <= initial_step, "min_step", min_step,
+                    "lie in (0, initial_step]", why) &&
+         CheckField(max_step >= initial_step, "max_step", max_step, "be >= initial_step", why) &&
+         CheckField(lambda_min < lambda_max, "lambda_min", lambda_min, "be < lambda_max", why) &&
+         CheckField(direction == 1 || direction == -1, "direction", direction, "be +1 or -1",
+                    why) &&
+         CheckField(max_points >= 2, "max_points", max_points, "be >= 2", why) &&
+         CheckField(max_newton_iterations >= 2, "max_newton_iterations", max_newton_iterations,
+                    "be >= 2", why) &&
+         CheckField(newton_tolerance > 0.0 && newton_tolerance < 1e-2, "newton_tolerance",
+                    newton_tolerance, "lie in (0, 1e-2)", why) &&
+         CheckField(target_newton_iterations >= 1, "target_newton_iterations",
+                    target_newton_iterations, "be >= 1", why) &&
+         CheckField(max_tangent_angle > 0.0 && max_tangent_angle < 1.5, "max_tangent_angle",
+                    max_tangent_angle, "lie in (0, 1.5) rad", why) &&
+         CheckField(max_step_growth > 1.0, "max_step_growth", max_step_growth, "be > 1", why) &&
+         CheckField(event_tolerance > 0.0, "event_tolerance", event_tolerance, "be > 0", why);
+}
+
+std::string ContinuationSummary::BriefReport() const {
+  return std::string("continuation: ") + TerminationName(termination) + ", " +
+         std::to_string(points) + " points, " + std::to_string(rejected_steps) +
+         " rejected steps, " + std::to_string(newton_iterations) + " Newton iterations, " +
+         std::to_string(evaluations) + " evaluations, " + std::to_string(adaptations) +
+         " adaptations, " + FormatValue(seconds) + " s" + (message.empty() ? "" : ": " + message);
+}
+
+bool SolveAtFixedLambda(const ContinuationProblem& problem, double lambda, Vector* u,
+                        const ContinuationOptions& options, int* iterations) {
+  const int n = problem.num_unknowns();
+  RequireArgument(u->size() == n, "SolveAtFixedLambda: u has size " + std::to_string(u->size()) +
+                                      ", the problem " + std::to_string(n) + " unknowns");
+  Vector residual(n), jacobian_lambda(n), delta(n);
+  Matrix jacobian(n, n);
+  Eigen::PartialPivLU<Matrix> lu(n);
+  NewtonMonitor monitor{options.newton_tolerance};
+  for (int k = 0; k < 4 * options.max_newton_iterations; ++k) {
+    if (!problem.Evaluate(*u, lambda, &residual, &jacobian, nullptr)) return false;
+    lu.compute(jacobian);
+    delta.noalias() = lu.solve(-residual);
+    *u += delta;
+    if (iterations != nullptr) *iterations = k + 1;
+    switch (monitor.Update(delta.lpNorm<Eigen::Infinity>())) {
+      case NewtonMonitor::kConverged: return true;
+      case NewtonMonitor::kDiverged: return false;
+      case NewtonMonitor::kContinue: break;
+    }
+  }
+  return false;
+}
+
+Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
+                const ContinuationOptions& options, ContinuationObserver* observer) {
+  RequireValid(options, "ContinuationOptions");
+  RequireArgument(u0.size() == problem.num_unknowns(),
+                  "Continue: u0 has size " + std::to_string(u0.size()) + ", the problem " +
+                      std::to_string(problem.num_unknowns()) + " unknowns");
+  const auto start = std::chrono::steady_clock::now();
+  Branch branch;
+  ContinuationSummary& summary = branch.summary;
+  summary.message.clear();
+  Workspace ws;
+  ws.Resize(problem.num_unknowns());
+  const auto finish = [&](ContinuationTermination termination, const std::string& message) {
+    summary.termination = termination;
+    summary.message = message;
+    summary.points = static_cast<int>(branch.points.size());
+    summary.evaluations += ws.evaluations;
+    summary.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return branch;
+  };
+
+  Vector u = u0;
+  int iterations = 0;
+  if (!SolveAtFixedLambda(problem, lambda0, &u, options, &iterations)) {
+    return finish(ContinuationTermination::kInitialPointFailed,
+                  "Newton did not converge at lambda = " + FormatValue(lambda0));
+  }
+  summary.newton_iterations += iterations;
+  Vector y = Stack(u, lambda0);
+  Vector t;
+  Vector orientation = Vector::Zero(y.size());
+  orientation[ws.n] = options.direction;
+  if (!Tangent(problem, ws, y, orientation, &t)) {
+    return finish(ContinuationTermination::kInitialPointFailed, "no tangent at the first point");
+  }
+  branch.points.push_back(MakePoint(problem, y, t, iterations));
+  if (observer != nullptr && !observer->OnPoint(branch.points.back(), 0)) {
+    return finish(ContinuationTermination::kMaxPoints, "stopped by the observer");
+  }
+
+  double h = options.initial_step;
+  Vector y_new, t_new;
+  while (true) {
+    if (static_cast<int>(branch.points.size()) >= options.max_points) {
+      return finish(ContinuationTermination::kMaxPoints, "");
+    }
+    const Vector predictor = y + h * t;
+    const bool corrected = Correct(problem, ws, t, predictor, options, &y_new, &iterations);
+    summary.newton_iterations += iterations;
+    bool accepted = corrected && Tangent(problem, ws, y_new, t, &t_new);
+    const double angle = accepted ? std::acos(std::clamp(t.dot(t_new), -1.0, 1.0)) : 0.0;
+    if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
+    if (!accepted) {
+      ++summary.rejected_steps;
+      if (h <= options.min_step) {
+        return finish(ContinuationTermination::kStepTooSmall,
+                      "the corrector failed at lambda = " + FormatValue(y[ws.n]) +
+                          " with the minimum step " + FormatValue(options.min_step));
+      }
+      h = std::max(0.5 * h, options.min_step);
+      continue;
+    }
+
+    const int index = static_cast<int>(branch.points.size()) - 1;
+    // Leaving the parameter window: end exactly on the bound.
+    const double lambda_new = y_new[ws.n];
+    const bool beyond = lambda_new > options.lambda_max || lambda_new < options.lambda_min;
+    double h_used = h;
+    if (beyond) {
+      const double bound = lambda_new > options.lambda_max ? options.lambda_max : options.lambda_min;
+      const Segment segment{problem, ws, options, y, t};
+      Vector yb;
+      const auto g = [&](double s, double* value) {
+        if (!segment.At(s, &yb, nullptr)) return false;
+        *value = yb[ws.n] - bound;
+        return true;
+      };
+      double s_bound = h, bracket = h;
+      FindRoot(g, 0.0, y[ws.n] - bound, h, lambda_new - bound, 1e-3 * options.event_tolerance,
+               &s_bound, &bracket);
+      Vector ub = (y + s_bound * t).head(ws.n);
+      if (segment.At(s_bound, &yb, nullptr)) ub = yb.head(ws.n);
+      if (!SolveAtFixedLambda(problem, bound, &ub, options, &iterations) ||
+          !Tangent(problem, ws, Stack(ub, bound), t, &t_new)) {
+        return finish(ContinuationTermination::kStepTooSmall,
+                      "could not land on the bound lambda = " + FormatValue(bound));
+      }
+      y_new = Stack(ub, bound);
+      h_used = s_bound;
+    }
+    BranchPoint point = MakePoint(problem, y_new, t_new, iterations);
+    if (options.locate_events) {
+      LocateEvents(problem, ws, options, branch.points.back(), point, h_used, index,
+                   &branch.events);
+    }
+    if (!beyond && problem.Adapt(point.u, point.lambda)) {
+      // The discretisation changed: carry the point and tangent over and correct again.
+      ++summary.adaptations;
+      ws.Resize(problem.num_unknowns());
+      Vector tangent(ws.n + 1);
+      tangent << problem.Remap(t_new.head(t_new.size() - 1)), t_new[t_new.size() - 1];
+      tangent.normalize();
+      const Vector guess = Stack(problem.Remap(point.u), point.lambda);
+      if (!Correct(problem, ws, tangent, guess, options, &y_new, &iterations) ||
+          !Tangent(problem, ws, y_new, tangent, &t_new)) {
+        return finish(ContinuationTermination::kStepTooSmall,
+                      "the corrector failed after refining the discretisation at lambda = " +
+                          FormatValue(point.lambda));
+      }
+      point = MakePoint(problem, y_new, t_new, iterations);
+    }
+    branch.points.push_back(point);
+    y = y_new;
+    t = t_new;
+    if (observer != nullptr &&
+        !observer->OnPoint(branch.points.back(), static_cast<int>(branch.points.size()) - 1)) {
+      return finish(ContinuationTermination::kMaxPoints, "stopped by the observer");
+    }
+    if (beyond) return finish(ContinuationTermination::kReachedBoundary, "");
+
+    double growth = iterations <= 1
+                        ? options.max_step_growth
+                        : std::clamp(static_cast<double>(options.target_newton_iterations) /
+                                         iterations,
+                                     0.5, options.max_step_growth);
+    if (angle > 0.5 * options.max_tangent_angle) growth = std::min(growth, 1.0);
+    h = std::clamp(h * growth, options.min_step, options.max_step);
+  }
+}
+
+}  // namespace hertzcont

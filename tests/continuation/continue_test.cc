@@ -1,0 +1,111 @@
+#include "hertzcont/continuation/continue.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace hertzcont {
+namespace {
+
+// F(x, lambda) = x^3 - x + lambda: an S-shaped branch with folds at x = -+1/sqrt(3),
+// lambda = +-2/(3 sqrt(3)), and a monitor x that changes sign at lambda = 0 on the middle part.
+class Cubic final : public ContinuationProblem {
+ public:
+  int num_unknowns() const override { return 1; }
+  bool Evaluate(const Vector& u, double lambda, Vector* f, Matrix* ju, Vector* jl) const override {
+    const double x = u[0];
+    if (f != nullptr) *f = Vector::Constant(1, x * x * x - x + lambda);
+    if (ju != nullptr) *ju = Matrix::Constant(1, 1, 3 * x * x - 1);
+    if (jl != nullptr) *jl = Vector::Constant(1, 1.0);
+    return true;
+  }
+  int num_monitors() const override { return 1; }
+  MonitorKind monitor_kind(int) const override { return MonitorKind::kOther; }
+  void Monitors(const Vector& u, double, Vector* values) const override { *values = u; }
+};
+
+TEST(ContinuationOptions, DefaultsAreValid) {
+  std::string why;
+  EXPECT_TRUE(ContinuationOptions{}.IsValid(&why)) << why;
+  ContinuationOptions bad;
+  bad.min_step = 1.0;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_EQ(why, "min_step = 1 must lie in (0, initial_step]");
+}
+
+TEST(Continue, TracesTheCubicThroughBothFoldsAndLocatesThem) {
+  Cubic problem;
+  ContinuationOptions options;
+  options.lambda_min = -1.0;
+  options.lambda_max = 1.0;
+  options.max_step = 0.1;
+  const Branch branch = Continue(problem, Vector::Constant(1, 1.3), -1.0, options);
+  ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
+      << branch.summary.BriefReport();
+  // Starts on the right, ends on the left boundary of the window, on the lower branch.
+  EXPECT_NEAR(branch.points.front().lambda, -1.0, 1e-15);
+  EXPECT_NEAR(branch.points.back().lambda, 1.0, 0.0);
+  EXPECT_NEAR(branch.points.back().u[0], -1.324717957244746, 1e-10);  // root of x^3 - x + 1
+  int folds = 0, crossings = 0;
+  const double lambda_fold = 2.0 / (3.0 * std::sqrt(3.0));
+  for (const Event& e : branch.events) {
+    if (e.type == EventType::kFold) {
+      ++folds;
+      EXPECT_TRUE(e.located);
+      // lambda is stationary at a fold: an arclength bracket of 1e-9 pins it to ~1e-15.
+      EXPECT_NEAR(std::abs(e.point.lambda), lambda_fold, 1e-12);
+      EXPECT_NEAR(std::abs(e.point.u[0]), 1.0 / std::sqrt(3.0), 1e-8);
+      EXPECT_NEAR(e.point.tangent[1], 0.0, 1e-8);
+    } else {
+      ++crossings;
+      EXPECT_EQ(e.monitor, 0);
+      EXPECT_NEAR(e.point.u[0], 0.0, 1e-9);
+      EXPECT_NEAR(e.point.lambda, 0.0, 1e-9);
+    }
+  }
+  EXPECT_EQ(folds, 2);
+  EXPECT_EQ(crossings, 1);
+  // Every point is on the curve.
+  for (const BranchPoint& p : branch.points) {
+    EXPECT_NEAR(std::pow(p.u[0], 3) - p.u[0] + p.lambda, 0.0, 1e-10);
+  }
+}
+
+TEST(Continue, DecreasingDirectionAndMaxPoints) {
+  Cubic problem;
+  ContinuationOptions options;
+  options.direction = -1;
+  options.max_points = 5;
+  const Branch branch = Continue(problem, Vector::Constant(1, -1.3), 1.0, options);
+  EXPECT_EQ(branch.summary.termination, ContinuationTermination::kMaxPoints);
+  EXPECT_EQ(branch.points.size(), 5u);
+  EXPECT_LT(branch.points.back().lambda, 1.0);
+}
+
+TEST(Continue, ReportsAnInitialPointThatDoesNotConverge) {
+  // x^2 + 1 + lambda = 0 has no real root at lambda = 0.
+  class NoRoot final : public ContinuationProblem {
+   public:
+    int num_unknowns() const override { return 1; }
+    bool Evaluate(const Vector& u, double lambda, Vector* f, Matrix* ju,
+                  Vector* jl) const override {
+      if (f != nullptr) *f = Vector::Constant(1, u[0] * u[0] + 1 + lambda);
+      if (ju != nullptr) *ju = Matrix::Constant(1, 1, 2 * u[0]);
+      if (jl != nullptr) *jl = Vector::Constant(1, 1.0);
+      return true;
+    }
+  } problem;
+  const Branch branch = Continue(problem, Vector::Constant(1, 0.5), 0.0);
+  EXPECT_EQ(branch.summary.termination, ContinuationTermination::kInitialPointFailed);
+  EXPECT_FALSE(branch.summary.ok());
+  EXPECT_TRUE(branch.points.empty());
+}
+
+TEST(Continue, RejectsAWrongSizedStart) {
+  Cubic problem;
+  EXPECT_THROW(Continue(problem, Vector::Zero(2), 0.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hertzcont
