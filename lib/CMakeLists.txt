@@ -10,7 +10,11 @@ add_library(hertzcont
   hertzcont/ode/time_integrator.cc
   hertzcont/ode/steady_state.cc
   hertzcont/ode/free_vibration.cc
+  hertzcont/ode/monodromy.cc
   hertzcont/continuation/continue.cc
+  hertzcont/fourier/real_fft.cc
+  hertzcont/periodic/harmonic_balance.cc
+  hertzcont/periodic/frequency_response.cc
 )
 add_library(hertzcont::hertzcont ALIAS hertzcont)
 target_include_directories(hertzcont PUBLIC

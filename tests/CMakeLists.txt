@@ -23,6 +23,12 @@ hertzcont_test(harmonic_analyzer_test fourier/harmonic_analyzer_test.cc)
 hertzcont_test(time_integrator_test ode/time_integrator_test.cc)
 hertzcont_test(steady_state_test ode/steady_state_test.cc)
 hertzcont_test(continue_test continuation/continue_test.cc)
+hertzcont_test(harmonic_balance_test periodic/harmonic_balance_test.cc)
+hertzcont_test(frequency_response_test periodic/frequency_response_test.cc)
+hertzcont_test(benchmark_folds_test integration/benchmark_folds_test.cc LABELS integration)
+target_compile_definitions(benchmark_folds_test PRIVATE
+  HERTZCONT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/data/reference")
+target_link_libraries(benchmark_folds_test PRIVATE nlohmann_json::nlohmann_json)
 hertzcont_test(reference_values_test integration/reference_values_test.cc LABELS integration)
 target_compile_definitions(reference_values_test PRIVATE
   HERTZCONT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/data/reference")

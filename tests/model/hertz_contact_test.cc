@@ -113,3 +113,25 @@ TEST(DuffingOscillator, AnalyticJacobianMatchesFiniteDifferences) {
 
 }  // namespace
 }  // namespace hertzcont
+
+namespace hertzcont {
+namespace {
+
+TEST(HertzContact, NaturalForceAgreesWithTheGenericContactState) {
+  const HertzContact model(0.03);
+  for (double eta : {-1.7, -1.5, -1.2, 0.4}) {
+    for (double v : {-0.5, 0.0, 0.5}) {
+      Vector fast, generic;
+      Matrix dq_fast, dq_generic;
+      model.NaturalForce(Vector::Constant(1, eta), Vector::Constant(1, v), &fast, &dq_fast, nullptr);
+      model.Force(Vector::Constant(1, eta), Vector::Constant(1, v),
+                  model.StateAt(Vector::Constant(1, eta), Vector::Constant(1, v)), &generic,
+                  &dq_generic, nullptr);
+      EXPECT_EQ(fast[0], generic[0]) << eta << " " << v;
+      EXPECT_EQ(dq_fast(0, 0), dq_generic(0, 0));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hertzcont

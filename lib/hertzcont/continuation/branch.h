@@ -34,6 +34,7 @@ enum class ContinuationTermination {
   kMaxPoints,
   kStepTooSmall,      ///< the corrector failed even at min_step
   kInitialPointFailed,
+  kFoldsFound,        ///< stop_after_folds folds were located
 };
 
 struct ContinuationSummary {
@@ -46,8 +47,11 @@ struct ContinuationSummary {
   int adaptations{};       ///< discretisation changes (Adapt returned true)
   double seconds{};
 
-  bool ok() const { return termination == ContinuationTermination::kReachedBoundary ||
-                           termination == ContinuationTermination::kMaxPoints; }
+  bool ok() const {
+    return termination == ContinuationTermination::kReachedBoundary ||
+           termination == ContinuationTermination::kMaxPoints ||
+           termination == ContinuationTermination::kFoldsFound;
+  }
   std::string BriefReport() const;
 };
 

@@ -21,6 +21,8 @@ struct ContinuationOptions {
   double max_tangent_angle{0.35};  ///< radians between successive tangents (else the step halves)
   double max_step_growth{2.0};
   bool locate_events{true};
+  /// Stop once this many folds have been located (0: never), e.g. to find two jumps quickly.
+  int stop_after_folds{0};
   /// Events are bisected along the branch until the arclength bracket is below this.
   double event_tolerance{1e-9};
 

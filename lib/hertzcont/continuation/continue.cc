@@ -1,6 +1,7 @@
 #include "hertzcont/continuation/continue.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -17,6 +18,7 @@ const char* TerminationName(ContinuationTermination t) {
     case ContinuationTermination::kMaxPoints: return "max points reached";
     case ContinuationTermination::kStepTooSmall: return "step too small";
     case ContinuationTermination::kInitialPointFailed: return "initial point did not converge";
+    case ContinuationTermination::kFoldsFound: return "found the requested folds";
   }
   return "?";
 }
@@ -268,7 +270,8 @@ bool ContinuationOptions::IsValid(std::string* why) const {
          CheckField(max_tangent_angle > 0.0 && max_tangent_angle < 1.5, "max_tangent_angle",
                     max_tangent_angle, "lie in (0, 1.5) rad", why) &&
          CheckField(max_step_growth > 1.0, "max_step_growth", max_step_growth, "be > 1", why) &&
-         CheckField(event_tolerance > 0.0, "event_tolerance", event_tolerance, "be > 0", why);
+         CheckField(event_tolerance > 0.0, "event_tolerance", event_tolerance, "be > 0", why) &&
+         CheckField(stop_after_folds >= 0, "stop_after_folds", stop_after_folds, "be >= 0", why);
 }
 
 std::string ContinuationSummary::BriefReport() const {
@@ -423,6 +426,13 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       return finish(ContinuationTermination::kMaxPoints, "stopped by the observer");
     }
     if (beyond) return finish(ContinuationTermination::kReachedBoundary, "");
+    if (options.stop_after_folds > 0) {
+      const auto folds = std::count_if(branch.events.begin(), branch.events.end(),
+                                       [](const Event& e) { return e.type == EventType::kFold; });
+      if (folds >= options.stop_after_folds) {
+        return finish(ContinuationTermination::kFoldsFound, "");
+      }
+    }
 
     double growth = iterations <= 1
                         ? options.max_step_growth

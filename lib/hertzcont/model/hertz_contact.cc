@@ -40,6 +40,14 @@ void HertzContact::Force(const Vector& q, const Vector& v, ContactState s, Vecto
   }
 }
 
+void HertzContact::NaturalForce(const Vector& q, const Vector& v, Vector* f, Matrix* df_dq,
+                                Matrix* df_dv) const {
+  // Open below zero compression, and at zero compression when separating (as StateAt).
+  const double gap = 1.0 + 2.0 * q[0] / 3.0;
+  const bool open = gap < 0.0 || (gap == 0.0 && v[0] < 0.0);
+  Force(q, v, open ? 1u : 0u, f, df_dq, df_dv);
+}
+
 void HertzContact::Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const {
   if (gap != nullptr) {
     gap->resize(1);

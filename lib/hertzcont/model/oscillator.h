@@ -44,9 +44,10 @@ class Oscillator {
   /// bodies separating (gap rate < 0).
   ContactState StateAt(const Vector& q, const Vector& v) const;
   /// Force with the contact state implied by (q, v): the "natural" non-smooth force that
-  /// frequency-domain methods sample.
-  void NaturalForce(const Vector& q, const Vector& v, Vector* f, Matrix* df_dq,
-                    Matrix* df_dv) const;
+  /// frequency-domain methods sample at every time point (models override it to avoid the
+  /// generic path's temporaries).
+  virtual void NaturalForce(const Vector& q, const Vector& v, Vector* f, Matrix* df_dq,
+                            Matrix* df_dv) const;
 };
 
 }  // namespace hertzcont

@@ -1,17 +1,12 @@
 #include "hertzcont/ode/time_integrator.h"
 
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-
 #include <Eigen/Cholesky>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 
 #include "hertzcont/core/check.h"
+#include "hertzcont/ode/detail/cvode_handle.h"
 
 namespace hertzcont {
 namespace {
@@ -40,10 +35,8 @@ struct TimeIntegrator::Impl {
   int num_contacts;
   Matrix mass_inverse;
 
-  SUNContext context{nullptr};
+  std::unique_ptr<detail::CvodeHandle> handle;
   N_Vector y{nullptr};
-  SUNMatrix jacobian{nullptr};
-  SUNLinearSolver solver{nullptr};
   void* cvode{nullptr};
   bool cvode_initialised{false};
   bool cvode_ready{false};  // CVODE holds the current state and contact state
@@ -51,7 +44,7 @@ struct TimeIntegrator::Impl {
 
   OscillatorState state;
   const StopCondition* stop{nullptr};
-  std::string message;
+  std::string& message() { return handle->message(); }
 
   // Work space of the callbacks (no allocation while integrating).
   Vector q, v, f, g, acceleration, gap;
@@ -61,14 +54,6 @@ struct TimeIntegrator::Impl {
 
   Impl(const Oscillator& m, const HarmonicLoad& l, const IntegratorOptions& o)
       : model(m), load(l), options(o), n(m.num_dofs()), num_contacts(m.num_contacts()) {}
-
-  ~Impl() {
-    if (cvode != nullptr) CVodeFree(&cvode);
-    if (solver != nullptr) SUNLinSolFree(solver);
-    if (jacobian != nullptr) SUNMatDestroy(jacobian);
-    if (y != nullptr) N_VDestroy(y);
-    if (context != nullptr) SUNContext_Free(&context);
-  }
 
   void LoadState(const double* data) {
     for (int i = 0; i < n; ++i) {
@@ -142,26 +127,12 @@ struct TimeIntegrator::Impl {
     }
   }
 
-  static void ErrorHandler(int /*code*/, const char* module, const char* function, char* msg,
-                           void* user_data) {
-    auto* self = static_cast<Impl*>(user_data);
-    self->message = std::string(module) + "/" + function + ": " + msg;
-  }
-
-  void Check(int flag, const char* what) {
-    if (flag < 0) throw std::runtime_error(std::string("CVODE set-up failed in ") + what);
-  }
+  static void Check(int flag, const char* what) { detail::CvodeHandle::Check(flag, what); }
 
   void Create() {
-    Check(SUNContext_Create(nullptr, &context), "SUNContext_Create");
-    y = N_VNew_Serial(2 * n, context);
-    jacobian = SUNDenseMatrix(2 * n, 2 * n, context);
-    solver = SUNLinSol_Dense(y, jacobian, context);
-    cvode = CVodeCreate(options.method == MultistepMethod::kAdams ? CV_ADAMS : CV_BDF, context);
-    if (y == nullptr || jacobian == nullptr || solver == nullptr || cvode == nullptr) {
-      throw std::runtime_error("CVODE: out of memory");
-    }
-    Check(CVodeSetErrHandlerFn(cvode, &Impl::ErrorHandler, this), "CVodeSetErrHandlerFn");
+    handle = std::make_unique<detail::CvodeHandle>(2 * n, options.method);
+    y = handle->y();
+    cvode = handle->memory();
     q.resize(n);
     v.resize(n);
     f.resize(n);
@@ -184,7 +155,7 @@ struct TimeIntegrator::Impl {
       Check(CVodeSStolerances(cvode, options.relative_tolerance, options.absolute_tolerance),
             "CVodeSStolerances");
       Check(CVodeSetUserData(cvode, this), "CVodeSetUserData");
-      Check(CVodeSetLinearSolver(cvode, solver, jacobian), "CVodeSetLinearSolver");
+      Check(CVodeSetLinearSolver(cvode, handle->solver(), handle->matrix()), "CVodeSetLinearSolver");
       Check(CVodeSetJacFn(cvode, &Impl::Jacobian), "CVodeSetJacFn");
       Check(CVodeRootInit(cvode, num_contacts + 1, &Impl::Roots), "CVodeRootInit");
       Check(CVodeSetNoInactiveRootWarn(cvode), "CVodeSetNoInactiveRootWarn");
@@ -238,7 +209,7 @@ struct TimeIntegrator::Impl {
     sunrealtype t = state.tau;
     const int flag = CVode(cvode, tau_end, y, &t, CV_NORMAL);
     if (flag < 0) {
-      if (message.empty()) message = "CVode returned " + std::to_string(flag);
+      if (message().empty()) message() = "CVode returned " + std::to_string(flag);
       return AdvanceStatus::kFailed;
     }
     ReadState(t);
@@ -412,7 +383,7 @@ void TimeIntegrator::Reset(double tau, const Vector& q, const Vector& v) {
   RequireArgument(q.size() == n && v.size() == n, "TimeIntegrator::Reset: state size mismatch");
   impl_->state = OscillatorState{tau, q, v, impl_->model.StateAt(q, v)};
   impl_->cvode_ready = false;
-  impl_->message.clear();
+  impl_->message().clear();
 }
 
 AdvanceStatus TimeIntegrator::Advance(double tau_end, std::vector<SwitchEvent>* events,
@@ -442,6 +413,6 @@ long TimeIntegrator::num_steps() const {
   return impl_->steps_done + steps;
 }
 
-const std::string& TimeIntegrator::message() const { return impl_->message; }
+const std::string& TimeIntegrator::message() const { return impl_->handle->message(); }
 
 }  // namespace hertzcont

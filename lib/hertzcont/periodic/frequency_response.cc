@@ -1,0 +1,139 @@
+#include "hertzcont/periodic/frequency_response.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "hertzcont/continuation/continue.h"
+#include "hertzcont/core/check.h"
+#include "hertzcont/model/hertz_contact.h"
+
+namespace hertzcont {
+namespace {
+
+// The stability monitor is the largest real part of the Floquet exponents; exponents within
+// this of zero are the trivial/neutral ones a fold passes through.
+constexpr double kStabilityMargin = 1e-9;
+
+}  // namespace
+
+bool FrequencyResponseOptions::IsValid(std::string* why) const {
+  std::string sub;
+  if (!harmonic_balance.IsValid(&sub)) {
+    if (why != nullptr) *why = "harmonic_balance." + sub;
+    return false;
+  }
+  if (!continuation.IsValid(&sub)) {
+    if (why != nullptr) *why = "continuation." + sub;
+    return false;
+  }
+  return CheckField(std::isfinite(omega_min) && omega_min > 0.0, "omega_min", omega_min,
+                    "be > 0", why) &&
+         CheckField(std::isfinite(omega_max) && omega_max > omega_min, "omega_max", omega_max,
+                    "be > omega_min", why);
+}
+
+std::string FrequencyResponse::BriefReport() const {
+  std::string report = "frequency response: " + std::to_string(points.size()) + " points, " +
+                       std::to_string(folds.size()) + " folds, " +
+                       std::to_string(grazing.size()) + " grazing points; " +
+                       summary.BriefReport();
+  return report;
+}
+
+FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
+                                         const FrequencyResponseOptions& options,
+                                         ContinuationObserver* observer) {
+  std::string why;
+  RequireArgument(CheckField(std::isfinite(sigma) && sigma > 0.0, "sigma", sigma, "be > 0", &why),
+                  why);
+  RequireValid(options, "FrequencyResponseOptions");
+  const HertzContact model(zeta);
+  HarmonicBalanceOptions hb_options = options.harmonic_balance;
+  if (!options.stability) hb_options.hill_harmonics = 0;
+  HarmonicBalance problem(model, HertzContact::Load(sigma, 0.0), hb_options);
+  ContinuationOptions continuation = options.continuation;
+  continuation.lambda_min = options.omega_min;
+  continuation.lambda_max = options.omega_max;
+  continuation.direction = +1;
+  if (options.stop_after_two_folds) continuation.stop_after_folds = 2;
+
+  const Branch branch = Continue(problem, problem.LinearGuess(Vector::Zero(1), options.omega_min),
+                                 options.omega_min, continuation, observer);
+  FrequencyResponse response;
+  response.sigma = sigma;
+  response.zeta = zeta;
+  response.summary = branch.summary;
+
+  const int stability_monitor = problem.num_monitors() - 1;
+  const bool has_stability = hb_options.hill_harmonics > 0;
+  const auto summarize = [&](const BranchPoint& p) {
+    problem.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2);
+    return problem.Summarize(p.u, p.lambda);
+  };
+  for (const BranchPoint& p : branch.points) {
+    ResponsePoint point;
+    point.omega = p.lambda;
+    point.orbit = summarize(p);
+    point.contact_loss = point.orbit.min_gap <= 0.0;
+    point.harmonics = p.u;
+    if (has_stability) {
+      point.exponents = problem.FloquetExponents(p.u, p.lambda);
+      const double period = 2.0 * std::numbers::pi / p.lambda;
+      for (const auto& mu : point.exponents) point.multipliers.push_back(std::exp(mu * period));
+      point.stable = p.monitors[stability_monitor] < kStabilityMargin;
+    }
+    response.points.push_back(std::move(point));
+  }
+
+  for (const Event& e : branch.events) {
+    ResponseEvent event;
+    event.omega = e.point.lambda;
+    event.orbit = summarize(e.point);
+    event.located = e.located;
+    event.bracket = e.bracket;
+    event.after_point = e.after_point;
+    switch (e.type) {
+      case EventType::kFold: event.type = "fold"; break;
+      case EventType::kGrazing: event.type = "grazing"; break;
+      case EventType::kStabilityChange: event.type = "stability-change"; break;
+      case EventType::kOther: event.type = "other"; break;
+    }
+    response.events.push_back(event);
+  }
+  // A fold is itself a stability change (a real exponent crosses zero there): report it once.
+  std::vector<ResponseEvent> kept;
+  for (const ResponseEvent& e : response.events) {
+    const bool at_fold = e.type == "stability-change" &&
+                         std::any_of(response.events.begin(), response.events.end(),
+                                     [&](const ResponseEvent& f) {
+                                       return f.type == "fold" && std::abs(f.omega - e.omega) < 1e-6;
+                                     });
+    if (!at_fold) kept.push_back(e);
+  }
+  response.events = kept;
+  for (const ResponseEvent& e : response.events) {
+    if (e.type == "fold") response.folds.push_back(e);
+    if (e.type == "grazing") response.grazing.push_back(e);
+  }
+  std::sort(response.folds.begin(), response.folds.end(),
+            [](const auto& a, const auto& b) { return a.omega < b.omega; });
+  // Jump labels: a scan reaching the fold at the lower omega from above jumps to the other
+  // stable branch; "down" when that fold carries the larger amplitude (softening), else "up".
+  if (response.folds.size() == 2) {
+    const double low = response.folds[0].orbit.eta_max - response.folds[0].orbit.eta_min;
+    const double high = response.folds[1].orbit.eta_max - response.folds[1].orbit.eta_min;
+    response.folds[0].jump = low > high ? "down" : "up";
+    response.folds[1].jump = low > high ? "up" : "down";
+  } else {
+    for (auto& fold : response.folds) fold.jump = "unknown";
+  }
+  for (ResponseEvent& e : response.events) {
+    for (const ResponseEvent& f : response.folds) {
+      if (e.type == "fold" && e.omega == f.omega) e.jump = f.jump;
+    }
+  }
+  return response;
+}
+
+}  // namespace hertzcont

@@ -1,0 +1,67 @@
+#pragma once
+/// Frequency-response curves of the Hertz contact by harmonic balance and continuation in
+/// omega: the branch with SPEC.md's fields, its folds (jumps), grazing points and stability.
+#include <complex>
+#include <string>
+#include <vector>
+
+#include "hertzcont/continuation/branch.h"
+#include "hertzcont/continuation/continuation_options.h"
+#include "hertzcont/periodic/harmonic_balance.h"
+
+namespace hertzcont {
+
+struct FrequencyResponseOptions {
+  double omega_min{0.85};  ///< start of the sweep (the branch starts on its unique solution)
+  double omega_max{1.1};   ///< end of the sweep
+  HarmonicBalanceOptions harmonic_balance{};
+  /// Continuation settings; lambda_min/lambda_max are taken from omega_min/omega_max.
+  ContinuationOptions continuation{};
+  bool stability{true};    ///< Hill's method at every point (hill_harmonics > 0)
+  /// Stop once two folds are located (the jumps query), instead of running to omega_max.
+  bool stop_after_two_folds{false};
+
+  bool IsValid(std::string* why) const;
+};
+
+/// One point of the curve, dimensionless.
+struct ResponsePoint {
+  double omega{};
+  OrbitSummary orbit;
+  bool stable{};
+  bool contact_loss{};
+  std::vector<std::complex<double>> exponents;    ///< Floquet exponents (Hill), if computed
+  std::vector<std::complex<double>> multipliers;  ///< exp(2 pi mu / omega)
+  Vector harmonics;                               ///< c0, a1, b1, ... of eta
+};
+
+/// A located special point: fold (with its jump direction), grazing or stability change.
+struct ResponseEvent {
+  std::string type;  ///< "fold", "grazing", "stability-change"
+  double omega{};
+  OrbitSummary orbit;
+  std::string jump;  ///< folds: "down" or "up" (SPEC.md)
+  bool located{};
+  double bracket{};  ///< arclength bracket of the location
+  int after_point{}; ///< the event lies between points[after_point] and the next
+};
+
+struct FrequencyResponse {
+  double sigma{}, zeta{};
+  std::vector<ResponsePoint> points;
+  std::vector<ResponseEvent> folds;     ///< by increasing omega
+  std::vector<ResponseEvent> grazing;
+  std::vector<ResponseEvent> events;    ///< all of them, along the branch
+  ContinuationSummary summary;
+
+  bool ok() const { return summary.ok(); }
+  std::string BriefReport() const;
+};
+
+/// The curve of eta'' + 2 zeta eta' + F(eta) = 1 + sigma cos(omega tau) on
+/// [omega_min, omega_max]. Throws std::invalid_argument on bad sigma, zeta or options.
+FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
+                                         const FrequencyResponseOptions& options = {},
+                                         ContinuationObserver* observer = nullptr);
+
+}  // namespace hertzcont

@@ -1,0 +1,114 @@
+#pragma once
+/// Periodic orbits of an Oscillator under a HarmonicLoad by harmonic balance with alternating
+/// frequency-time (AFT): q(tau) = c0 + sum_{k=1..H} a_k cos(k phi) + b_k sin(k phi), phi = omega
+/// tau, for each degree of freedom. The residual is the Galerkin projection of
+/// M q'' + f(q, q') - g on the basis, f sampled at N points in time. It is a
+/// ContinuationProblem in lambda = omega or lambda = forcing scale (sigma).
+#include <complex>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hertzcont/continuation/continuation_problem.h"
+#include "hertzcont/fourier/real_fft.h"
+#include "hertzcont/model/oscillator.h"
+
+namespace hertzcont {
+
+struct HarmonicBalanceOptions {
+  int harmonics{12};            ///< H at the start
+  int min_harmonics{4};         ///< adaptation never goes below
+  /// nor above: with contact loss the switched force converges only algebraically in H, and
+  /// a dense Newton step costs O(H^3) (shooting is the method of record there).
+  int max_harmonics{128};
+  /// Time samples N: the smallest power of two >= samples_per_harmonic * H (and >= 16). The
+  /// 3/2-power force is not polynomial, so some aliasing is unavoidable; 4 per harmonic keeps
+  /// it below the truncation error of a smooth orbit (aliases come from harmonics >= N - H).
+  int samples_per_harmonic{4};
+  /// Adapt H along the branch so that the estimated truncation error stays near the tolerance.
+  bool adaptive{true};
+  /// Target of the truncation estimate: amplitude of the first omitted harmonic, predicted
+  /// from the observed geometric decay of the last harmonics.
+  double truncation_tolerance{1e-11};
+  /// Harmonics of the Hill matrix for stability (0: no stability monitor). Capped at H.
+  int hill_harmonics{24};
+
+  bool IsValid(std::string* why) const;
+};
+
+/// The quantities SPEC.md reports for an orbit (response coordinate: degree of freedom 0).
+struct OrbitSummary {
+  double eta_min{}, eta_max{};  ///< extrema of q[0], located on the Fourier series
+  double amp_h1{};              ///< fundamental amplitude of q[0]
+  double ft_rms{};              ///< rms of the fluctuating part of f[0] (the contact load)
+  double mean_load{};           ///< mean of f[0]; 1 on any periodic orbit of the Hertz model
+  double min_gap{};             ///< smallest gap over the orbit (< 0: contact loss)
+  double truncation_estimate{}; ///< estimated amplitude of the first omitted harmonic
+  int harmonics{};
+};
+
+class HarmonicBalance final : public ContinuationProblem {
+ public:
+  enum class Parameter {
+    kOmega,         ///< lambda = omega; load.omega is ignored
+    kForcingScale,  ///< lambda scales load.amplitude (sigma for the Hertz load); omega fixed
+  };
+
+  /// The model must outlive this object. Throws std::invalid_argument on invalid options or
+  /// a load that does not match the model.
+  HarmonicBalance(const Oscillator& model, const HarmonicLoad& load,
+                  const HarmonicBalanceOptions& options = {}, Parameter parameter = Parameter::kOmega);
+  ~HarmonicBalance() override;
+
+  int harmonics() const { return harmonics_; }
+  int num_samples() const { return samples_; }
+  int num_dofs() const { return n_; }
+  /// Sets H (and N); vectors of the old size can be carried over with Remap().
+  void SetHarmonics(int harmonics);
+
+  int num_unknowns() const override { return n_ * (2 * harmonics_ + 1); }
+  bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
+                Vector* jacobian_lambda) const override;
+
+  /// Monitors: 0 the smallest gap over the orbit (contacts only), then the largest real part
+  /// of the Floquet exponents (when hill_harmonics > 0).
+  int num_monitors() const override;
+  MonitorKind monitor_kind(int i) const override;
+  void Monitors(const Vector& u, double lambda, Vector* values) const override;
+
+  bool Adapt(const Vector& u, double lambda) override;
+  Vector Remap(const Vector& v) const override;
+
+  /// Harmonics of the linearised response about the static state q_static: a starting guess.
+  Vector LinearGuess(const Vector& q_static, double lambda) const;
+  /// Frequency and forcing at a given lambda.
+  double OmegaAt(double lambda) const;
+  /// The orbit's summary quantities.
+  OrbitSummary Summarize(const Vector& u, double lambda) const;
+  /// Floquet exponents by Hill's method: the 2 n eigenvalues of the Hill matrix with the
+  /// smallest |Im|, sorted by decreasing real part. Multipliers are exp(mu 2 pi / omega).
+  std::vector<std::complex<double>> FloquetExponents(const Vector& u, double lambda) const;
+  /// Estimated truncation error (see truncation_tolerance) and the decay ratio per harmonic.
+  double TruncationEstimate(const Vector& u, double* decay = nullptr) const;
+  /// q[dof] and its phi-derivatives at phase phi from the series.
+  double SeriesValue(const Vector& u, int dof, double phi, int derivative = 0) const;
+
+ private:
+  struct Work;
+  void Sample(const Vector& u, double omega) const;  // fills q, q' samples and force samples
+  double Refine(const Vector& u, int dof, double phi, int direction) const;
+
+  const Oscillator& model_;
+  HarmonicLoad load_;
+  HarmonicBalanceOptions options_;
+  Parameter parameter_;
+  int n_;
+  Matrix mass_;
+  int harmonics_ = 0;
+  int samples_ = 0;
+  std::map<int, std::unique_ptr<RealFft>> ffts_;  // one per N used; planned outside Evaluate
+  std::unique_ptr<Work> work_;
+};
+
+}  // namespace hertzcont

@@ -1,0 +1,131 @@
+#include "hertzcont/periodic/frequency_response.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "hertzcont/analytic/multiple_scales.h"
+
+namespace hertzcont {
+namespace {
+
+double FittedOrder(const std::vector<double>& x, const std::vector<double>& y) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double n = static_cast<double>(x.size());
+  for (size_t i = 0; i < x.size(); ++i) {
+    sx += std::log(x[i]);
+    sy += std::log(std::abs(y[i]));
+    sxx += std::log(x[i]) * std::log(x[i]);
+    sxy += std::log(x[i]) * std::log(std::abs(y[i]));
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+TEST(FrequencyResponseOptions, DefaultsAreValid) {
+  std::string why;
+  EXPECT_TRUE(FrequencyResponseOptions{}.IsValid(&why)) << why;
+  FrequencyResponseOptions bad;
+  bad.omega_max = 0.5;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_EQ(why, "omega_max = 0.5 must be > omega_min");
+}
+
+TEST(FrequencyResponse, FoldsApproachMultipleScalesAtTheFourthOrder) {
+  // Multiple-scales ordering: sigma = eps^3 s, zeta = eps^2 z, omega - 1 = O(eps^2). The
+  // first-order relation (docs/theory.md §4) captures the O(eps^2) detuning of the folds, so
+  // HB (converged, exact force) must differ from it at O(eps^4): a factor 16 per halving.
+  std::vector<double> eps_values{0.5, 0.25, 0.125}, lower_errors, upper_errors;
+  for (double eps : eps_values) {
+    const double sigma = 0.002 * eps * eps * eps, zeta = 0.001 * eps * eps;
+    FrequencyResponseOptions options;
+    options.stability = false;
+    options.omega_min = 1 - 0.08 * eps * eps;
+    options.omega_max = 1 + 0.02 * eps * eps;
+    options.continuation.initial_step = 0.01 * eps;
+    options.continuation.max_step = 0.05 * eps;
+    const FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options);
+    const std::vector<MultipleScalesFold> ms = ForcedMultipleScales(sigma, zeta).Folds();
+    ASSERT_EQ(r.folds.size(), 2u) << r.BriefReport();
+    ASSERT_EQ(ms.size(), 2u);
+    lower_errors.push_back(r.folds[0].omega - ms[0].omega);
+    upper_errors.push_back(r.folds[1].omega - ms[1].omega);
+  }
+  EXPECT_NEAR(FittedOrder(eps_values, lower_errors), 4.0, 0.15);
+  EXPECT_NEAR(FittedOrder(eps_values, upper_errors), 4.0, 0.15);
+}
+
+TEST(FrequencyResponse, FoldFrequenciesConvergeInH) {
+  // Fixed H = 4, 8, 16, 32 (no adaptation): successive differences of both fold frequencies
+  // must decrease (geometric convergence of a smooth orbit; the lower fold, near grazing,
+  // converges more slowly). The table is in docs/validation.md.
+  std::vector<std::vector<double>> folds;
+  for (int h : {4, 8, 16, 32}) {
+    FrequencyResponseOptions options;
+    options.stability = false;
+    options.harmonic_balance.harmonics = h;
+    options.harmonic_balance.min_harmonics = h;
+    options.harmonic_balance.adaptive = false;
+    const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
+    ASSERT_EQ(r.folds.size(), 2u) << "H = " << h;
+    folds.push_back({r.folds[0].omega, r.folds[1].omega});
+  }
+  for (int f = 0; f < 2; ++f) {
+    const double d1 = std::abs(folds[0][f] - folds[1][f]);
+    const double d2 = std::abs(folds[1][f] - folds[2][f]);
+    const double d3 = std::abs(folds[2][f] - folds[3][f]);
+    EXPECT_GT(d1, d2) << "fold " << f;
+    // Once converged to rounding, differences cannot fall further.
+    EXPECT_TRUE(d2 > d3 || d2 < 1e-12) << "fold " << f << ": " << d2 << " " << d3;
+  }
+}
+
+TEST(FrequencyResponse, JumpLabelsStabilityAndInvariantAlongTheBenchmarkCurve) {
+  const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, FrequencyResponseOptions{});
+  ASSERT_TRUE(r.ok()) << r.BriefReport();
+  ASSERT_EQ(r.folds.size(), 2u);
+  // Softening: the lower fold ends the resonant branch (a decreasing scan jumps down there).
+  EXPECT_EQ(r.folds[0].jump, "down");
+  EXPECT_EQ(r.folds[1].jump, "up");
+  EXPECT_GT(r.folds[0].orbit.amp_h1, r.folds[1].orbit.amp_h1);
+  EXPECT_TRUE(r.grazing.empty());
+  // Stability: unstable exactly on the middle branch, between the two folds along the branch.
+  std::vector<int> fold_after;
+  for (const ResponseEvent& e : r.events) {
+    if (e.type == "fold") fold_after.push_back(e.after_point);
+  }
+  ASSERT_EQ(fold_after.size(), 2u);
+  int unstable = 0;
+  for (size_t i = 0; i < r.points.size(); ++i) {
+    const ResponsePoint& p = r.points[i];
+    const int index = static_cast<int>(i);
+    const bool middle = index > fold_after[0] && index <= fold_after[1];
+    EXPECT_EQ(p.stable, !middle) << "point " << i << ", omega = " << p.omega;
+    unstable += !p.stable;
+    EXPECT_NEAR(p.orbit.mean_load, 1.0, 1e-10);  // mean(f) = 1 on every periodic orbit
+    // Liouville in contact: the exponents sum to -2 zeta (Hill's method keeps it to rounding).
+    ASSERT_EQ(p.exponents.size(), 2u);
+    EXPECT_NEAR((p.exponents[0] + p.exponents[1]).real(), -2 * 0.005, 1e-9);
+  }
+  EXPECT_GT(unstable, 0);
+}
+
+TEST(FrequencyResponse, ReportsGrazingWhenTheResonanceLosesContact) {
+  // sigma = 0.02 drives the resonant orbit past zero compression near omega = 0.947; a short
+  // window keeps the costly impacting part (slow HB convergence) out of the test.
+  FrequencyResponseOptions options;
+  options.stability = false;
+  options.omega_min = 0.9;
+  options.omega_max = 1.0;
+  options.continuation.max_points = 400;
+  options.harmonic_balance.max_harmonics = 48;
+  const FrequencyResponse r = HertzFrequencyResponse(0.02, 0.005, options);
+  ASSERT_FALSE(r.grazing.empty()) << r.BriefReport();
+  const ResponseEvent& g = r.grazing.front();
+  EXPECT_TRUE(g.located);
+  // Located on the series: eta_min = -3/2 to the bracket's accuracy.
+  EXPECT_NEAR(g.orbit.eta_min, -1.5, 1e-8);
+}
+
+}  // namespace
+}  // namespace hertzcont

@@ -1,0 +1,241 @@
+#include "hertzcont/periodic/harmonic_balance.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+
+#include "hertzcont/continuation/continue.h"
+#include "hertzcont/model/duffing_oscillator.h"
+#include "hertzcont/model/hertz_contact.h"
+#include "hertzcont/ode/monodromy.h"
+#include "hertzcont/ode/steady_state.h"
+
+namespace hertzcont {
+namespace {
+
+// Two masses on cubic springs, coupled: exercises the off-diagonal Jacobian blocks and a
+// non-identity mass matrix.
+class TwoMassChain final : public Oscillator {
+ public:
+  int num_dofs() const override { return 2; }
+  Matrix MassMatrix() const override { return (Matrix(2, 2) << 1.0, 0.0, 0.0, 2.0).finished(); }
+  void Force(const Vector& q, const Vector& v, ContactState, Vector* f, Matrix* dq,
+             Matrix* dv) const override {
+    const double s = q[1] - q[0];
+    if (f != nullptr) {
+      *f = Vector(2);
+      (*f)[0] = q[0] + 0.3 * q[0] * q[0] * q[0] - (s + 0.2 * s * s * s) + 0.02 * v[0];
+      (*f)[1] = s + 0.2 * s * s * s + 0.05 * (v[1] - v[0]) + 0.01 * v[1];
+    }
+    if (dq != nullptr) {
+      const double ks = 1.0 + 0.6 * s * s;
+      *dq = Matrix(2, 2);
+      (*dq) << 1.0 + 0.9 * q[0] * q[0] + ks, -ks, -ks, ks;
+    }
+    if (dv != nullptr) {
+      *dv = Matrix(2, 2);
+      (*dv) << 0.02, 0.0, -0.05, 0.06;
+    }
+  }
+};
+
+Vector V1(double x) { return Vector::Constant(1, x); }
+
+void ExpectJacobiansMatchFiniteDifferences(const HarmonicBalance& hb, const Vector& u,
+                                           double lambda) {
+  Vector r, jl;
+  Matrix j;
+  ASSERT_TRUE(hb.Evaluate(u, lambda, &r, &j, &jl));
+  const double h = 1e-6;
+  // Central differences: truncation h^2 |R'''| / 6 ~ 1e-12, rounding eps |R| / h ~ 1e-10.
+  for (int i = 0; i < u.size(); ++i) {
+    Vector up = u, um = u, rp, rm;
+    up[i] += h;
+    um[i] -= h;
+    hb.Evaluate(up, lambda, &rp, nullptr, nullptr);
+    hb.Evaluate(um, lambda, &rm, nullptr, nullptr);
+    EXPECT_LT(((rp - rm) / (2 * h) - j.col(i)).lpNorm<Eigen::Infinity>(), 1e-8) << "column " << i;
+  }
+  Vector rp, rm;
+  hb.Evaluate(u, lambda + h, &rp, nullptr, nullptr);
+  hb.Evaluate(u, lambda - h, &rm, nullptr, nullptr);
+  EXPECT_LT(((rp - rm) / (2 * h) - jl).lpNorm<Eigen::Infinity>(), 1e-8);
+}
+
+TEST(HarmonicBalanceOptions, DefaultsAreValid) {
+  std::string why;
+  EXPECT_TRUE(HarmonicBalanceOptions{}.IsValid(&why)) << why;
+  HarmonicBalanceOptions bad;
+  bad.samples_per_harmonic = 2;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("samples_per_harmonic = 2"), std::string::npos);
+}
+
+TEST(HarmonicBalance, HertzJacobianMatchesFiniteDifferences) {
+  const HertzContact model(0.01);
+  HarmonicBalanceOptions options;
+  options.harmonics = 7;
+  for (auto parameter : {HarmonicBalance::Parameter::kOmega,
+                         HarmonicBalance::Parameter::kForcingScale}) {
+    const HarmonicBalance hb(model, HertzContact::Load(0.02, 0.97), options, parameter);
+    Vector u = hb.LinearGuess(V1(0.0), parameter == HarmonicBalance::Parameter::kOmega ? 0.97 : 0.02);
+    u[1] = 0.8;  // a large, rich orbit: every harmonic couples
+    u[3] = 0.1;
+    u[4] = -0.05;
+    u[6] = 0.02;
+    ExpectJacobiansMatchFiniteDifferences(
+        hb, u, parameter == HarmonicBalance::Parameter::kOmega ? 0.97 : 0.02);
+  }
+}
+
+TEST(HarmonicBalance, MultiDofJacobianMatchesFiniteDifferences) {
+  const TwoMassChain model;
+  const HarmonicLoad load{Vector::Zero(2), (Vector(2) << 0.1, 0.0).finished(), 0.0};
+  HarmonicBalanceOptions options;
+  options.harmonics = 5;
+  const HarmonicBalance hb(model, load, options);
+  Vector u = hb.LinearGuess(Vector::Zero(2), 0.8);
+  for (int i = 0; i < u.size(); ++i) u[i] += 0.05 * std::sin(1.0 + i);
+  ExpectJacobiansMatchFiniteDifferences(hb, u, 0.8);
+}
+
+TEST(HarmonicBalance, LinearOscillatorIsExact) {
+  // x'' + 2 zeta x' + x = A cos(omega tau): the one-harmonic closed form, to rounding.
+  const double zeta = 0.05, amplitude = 0.1, omega = 0.9;
+  const DuffingOscillator model(zeta, 0.0);
+  HarmonicBalanceOptions options;
+  options.harmonics = 4;
+  const HarmonicBalance hb(model, HarmonicLoad{V1(0.0), V1(amplitude), 0.0}, options);
+  Vector u = Vector::Zero(hb.num_unknowns());
+  ASSERT_TRUE(SolveAtFixedLambda(hb, omega, &u));
+  const std::complex<double> x = amplitude / std::complex<double>(1 - omega * omega, 2 * zeta * omega);
+  EXPECT_NEAR(u[1], x.real(), 1e-15);
+  EXPECT_NEAR(u[2], -x.imag(), 1e-15);
+  EXPECT_NEAR(u.tail(u.size() - 3).lpNorm<Eigen::Infinity>(), 0.0, 1e-15);
+}
+
+TEST(HarmonicBalance, DuffingFoldsSatisfyTheClosedFormFoldConditions) {
+  // With one harmonic, HB of x'' + 2 zeta x' + x + gamma x^3 = A cos(omega tau) is exactly
+  //   G(s, omega) = s [(1 - omega^2 + 3 gamma s / 4)^2 + (2 zeta omega)^2] - A^2 = 0,  s = a^2,
+  // (x^3 brings cos 3 phi, which 16 samples keep off the first harmonic), and its folds are
+  // where dG/ds = 0 as well. The continuation's located folds must satisfy both equations.
+  const double zeta = 0.02, gamma = 0.1, amplitude = 0.05;
+  const DuffingOscillator model(zeta, gamma);
+  HarmonicBalanceOptions options;
+  options.harmonics = 1;
+  options.min_harmonics = 1;
+  options.adaptive = false;
+  options.hill_harmonics = 0;
+  HarmonicBalance hb(model, HarmonicLoad{V1(0.0), V1(amplitude), 0.0}, options);
+  ContinuationOptions continuation;
+  continuation.lambda_min = 0.5;
+  continuation.lambda_max = 2.0;
+  const Branch branch = Continue(hb, hb.LinearGuess(V1(0.0), 0.5), 0.5, continuation);
+  ASSERT_TRUE(branch.summary.ok()) << branch.summary.BriefReport();
+  int folds = 0;
+  for (const Event& e : branch.events) {
+    if (e.type != EventType::kFold) continue;
+    ++folds;
+    const double w = e.point.lambda;
+    const double s = e.point.u[1] * e.point.u[1] + e.point.u[2] * e.point.u[2];
+    const double detuning = 1 - w * w + 0.75 * gamma * s;
+    const double g = s * (detuning * detuning + 4 * zeta * zeta * w * w) - amplitude * amplitude;
+    const double dg_ds = detuning * detuning + 4 * zeta * zeta * w * w + 1.5 * gamma * s * detuning;
+    EXPECT_NEAR(g, 0.0, 1e-13);
+    // dG/ds vanishes linearly in the arclength bracket (1e-9): scale 1, so 1e-8.
+    EXPECT_NEAR(dg_ds, 0.0, 1e-8) << "fold at omega = " << w;
+  }
+  EXPECT_EQ(folds, 2);  // hardening: the resonance leans right, two folds above omega = 1
+}
+
+TEST(HarmonicBalance, HertzOrbitsMatchCvodeSteadyStates) {
+  // Independent check on both stable branches of the benchmark curve: start CVODE on the HB
+  // orbit and let it settle (a wrong start would drift to the true orbit at the rate
+  // exp(-zeta T) per period, which the steady-state estimate measures). HB to 1e-11
+  // truncation, CVODE steady state to 1e-9: agreement 1e-7 demanded (SPEC: 1e-7).
+  const double sigma = 0.013, zeta = 0.005;
+  const HertzContact model(zeta);
+  HarmonicBalanceOptions options;
+  HarmonicBalance hb(model, HertzContact::Load(sigma, 0.0), options);
+  ContinuationOptions continuation;
+  continuation.lambda_min = 0.9;
+  continuation.lambda_max = 1.02;
+  continuation.locate_events = false;
+  const Branch branch = Continue(hb, hb.LinearGuess(V1(0.0), 0.9), 0.9, continuation);
+  ASSERT_TRUE(branch.summary.ok()) << branch.summary.BriefReport();
+  int lower = 0, upper = 0;
+  for (size_t i = 0; i < branch.points.size(); i += 3) {
+    const BranchPoint& p = branch.points[i];
+    if (p.monitors[1] >= 0.0) continue;  // unstable: CVODE cannot settle on it
+    hb.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2);
+    const OrbitSummary s = hb.Summarize(p.u, p.lambda);
+    const Vector q0 = V1(hb.SeriesValue(p.u, 0, 0.0));
+    const Vector v0 = V1(p.lambda * hb.SeriesValue(p.u, 0, 0.0, 1));
+    SteadyStateOptions steady;
+    steady.samples_per_period = 512;
+    const PeriodicResponse r =
+        FindSteadyState(model, HertzContact::Load(sigma, p.lambda), q0, v0, steady);
+    ASSERT_TRUE(r.summary.converged()) << r.summary.BriefReport();
+    EXPECT_NEAR(s.eta_min, r.q0_min, 1e-7) << p.lambda;
+    EXPECT_NEAR(s.eta_max, r.q0_max, 1e-7) << p.lambda;
+    EXPECT_NEAR(s.ft_rms, r.force_harmonics.rms_fluctuation, 1e-7) << p.lambda;
+    EXPECT_NEAR(s.amp_h1, r.q0_harmonics.Amplitude(1), 1e-7) << p.lambda;
+    EXPECT_NEAR(s.mean_load, 1.0, 1e-10);  // the invariant, on the HB orbit itself
+    (s.amp_h1 > 0.8 ? upper : lower) += 1;
+  }
+  EXPECT_GE(lower, 2);
+  EXPECT_GE(upper, 2);
+}
+
+TEST(HarmonicBalance, HillExponentsMatchCvodeFloquetMultipliers) {
+  // Along the benchmark curve, on the stable branches and on the unstable middle one:
+  // multipliers exp(mu T) from Hill's method against the eigenvalues of the monodromy matrix
+  // integrated by CVODE from the HB orbit. The middle branch is unstable, so CVODE's
+  // trajectory drifts off it; over one period it stays within the orbit's accuracy.
+  const double sigma = 0.013, zeta = 0.005;
+  const HertzContact model(zeta);
+  HarmonicBalanceOptions options;
+  options.hill_harmonics = 24;
+  HarmonicBalance hb(model, HertzContact::Load(sigma, 0.0), options);
+  ContinuationOptions continuation;
+  continuation.lambda_min = 0.93;
+  continuation.lambda_max = 1.0;
+  continuation.locate_events = false;
+  const Branch branch = Continue(hb, hb.LinearGuess(V1(0.0), 0.93), 0.93, continuation);
+  ASSERT_TRUE(branch.summary.ok());
+  int unstable = 0;
+  for (const BranchPoint& p : branch.points) {
+    hb.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2);
+    const auto exponents = hb.FloquetExponents(p.u, p.lambda);
+    ASSERT_EQ(exponents.size(), 2u);
+    const double period = 2 * std::numbers::pi / p.lambda;
+    IntegratorOptions tight;
+    tight.relative_tolerance = 1e-12;
+    tight.absolute_tolerance = 1e-14;
+    const MonodromyResult m =
+        Monodromy(model, HertzContact::Load(sigma, p.lambda), V1(hb.SeriesValue(p.u, 0, 0.0)),
+                  V1(p.lambda * hb.SeriesValue(p.u, 0, 0.0, 1)), tight);
+    ASSERT_TRUE(m.ok) << m.message;
+    std::vector<std::complex<double>> hill{std::exp(exponents[0] * period),
+                                           std::exp(exponents[1] * period)};
+    std::sort(hill.begin(), hill.end(),
+              [](const auto& a, const auto& b) { return std::abs(a) > std::abs(b); });
+    // Largest modulus first in both; a complex pair has equal moduli, so compare the pair's
+    // modulus and the real parts' sum (the trace), which pair-order does not affect.
+    EXPECT_NEAR(std::abs(hill[0]), std::abs(m.multipliers[0]), 1e-6) << p.lambda;
+    EXPECT_NEAR((hill[0] + hill[1]).real(), (m.multipliers[0] + m.multipliers[1]).real(), 1e-6)
+        << p.lambda;
+    // Liouville: the product of the multipliers is exp(-2 zeta T) in contact.
+    EXPECT_NEAR(std::abs(m.multipliers[0] * m.multipliers[1]), std::exp(-2 * zeta * period), 1e-9);
+    const bool hill_stable = exponents[0].real() < 0.0;
+    const bool cvode_stable = std::abs(m.multipliers[0]) < 1.0;
+    EXPECT_EQ(hill_stable, cvode_stable) << p.lambda;
+    unstable += !cvode_stable;
+  }
+  EXPECT_GT(unstable, 2);  // the middle branch was sampled
+}
+
+}  // namespace
+}  // namespace hertzcont
