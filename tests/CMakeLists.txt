@@ -5,6 +5,7 @@ include(GoogleTest)
 function(hertzcont_test name source)
   cmake_parse_arguments(ARG "" "" "LABELS" ${ARGN})
   add_executable(${name} ${source})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE hertzcont::hertzcont GTest::gtest GTest::gmock
                         GTest::gtest_main hertzcont_warnings)
   set(labels unit)

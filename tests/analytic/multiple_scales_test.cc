@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/fitted_order.h"
+
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -14,20 +16,7 @@
 namespace hertzcont {
 namespace {
 
-// Least-squares slope of log|error| against log(alpha).
-double FittedOrder(const std::vector<double>& alphas, const std::vector<double>& errors) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double n = static_cast<double>(alphas.size());
-  for (size_t i = 0; i < alphas.size(); ++i) {
-    const double x = std::log(alphas[i]);
-    const double y = std::log(std::abs(errors[i]));
-    sx += x;
-    sy += y;
-    sxx += x * x;
-    sxy += x * y;
-  }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
+using testing_support::FittedOrder;
 
 const std::vector<double> kSmallAlphas{0.0125, 0.025, 0.05, 0.1};
 

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/fitted_order.h"
+
 #include <cmath>
 #include <vector>
 
@@ -10,17 +12,7 @@
 namespace hertzcont {
 namespace {
 
-double FittedOrder(const std::vector<double>& x, const std::vector<double>& y) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double n = static_cast<double>(x.size());
-  for (size_t i = 0; i < x.size(); ++i) {
-    sx += std::log(x[i]);
-    sy += std::log(std::abs(y[i]));
-    sxx += std::log(x[i]) * std::log(x[i]);
-    sxy += std::log(x[i]) * std::log(std::abs(y[i]));
-  }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
+using testing_support::FittedOrder;
 
 TEST(FrequencyResponseOptions, DefaultsAreValid) {
   std::string why;
