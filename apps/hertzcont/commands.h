@@ -10,11 +10,15 @@ namespace hertzcont::app {
 std::unique_ptr<Command> MakePhysicalCommand();
 std::unique_ptr<Command> MakeBackboneCommand();
 std::unique_ptr<Command> MakeSimulateCommand();
+std::unique_ptr<Command> MakeFrfCommand();
+std::unique_ptr<Command> MakeJumpsCommand();
 
 inline std::vector<std::unique_ptr<Command>> MakeCommands() {
   std::vector<std::unique_ptr<Command>> commands;
   commands.push_back(MakePhysicalCommand());
   commands.push_back(MakeBackboneCommand());
+  commands.push_back(MakeFrfCommand());
+  commands.push_back(MakeJumpsCommand());
   commands.push_back(MakeSimulateCommand());
   return commands;
 }

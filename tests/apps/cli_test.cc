@@ -75,6 +75,15 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"simulate --samples-per-period 4", "--samples-per-period = 4"},
       {"simulate --steady-state --free", "--steady-state"},
       {"simulate --csv /nonexistent/dir/x.csv --periods 1", "/nonexistent/dir/x.csv"},
+      {"frf --omega-min 1.1 --omega-max 1.0", "--omega-max = 1"},
+      {"frf --sigma -0.01", "--sigma = -0.01"},
+      {"frf --zeta 0", "--zeta = 0"},
+      {"frf --harmonics 0", "--harmonics = 0"},
+      {"frf --plot curve.pdf", "curve.pdf"},
+      {"frf --method shooting", "shooting"},
+      {"frf --method collocation", "collocation"},
+      {"jumps --sigma-min 0.01 --sigma-max 0.02", "--sigma-min"},
+      {"jumps --tolerance 0", "--tolerance = 0"},
       {"", "subcommand"},
   };
   for (const BadInput& c : cases) {
@@ -144,6 +153,56 @@ TEST(Cli, SimulateMarksContactLossEventsInTheCsv) {
   }
   EXPECT_GT(losses, 0);
   EXPECT_EQ(static_cast<size_t>(losses + recontacts), j["events"].size());
+}
+
+TEST(Cli, JumpsJsonGivesBothFoldsWithTheirDirections) {
+  const Result r = RunCli("jumps --sigma 0.013 --zeta 0.005 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["folds"].size(), 2u);
+  EXPECT_EQ(j["folds"][0]["jump"], "down");
+  EXPECT_EQ(j["folds"][1]["jump"], "up");
+  // AUTO-07p (data/reference/public_checks.json): 0.956378235770 and 0.983393310361.
+  EXPECT_NEAR(j["folds"][0]["omega"].get<double>(), 0.956378235770, 1e-11);
+  EXPECT_NEAR(j["folds"][1]["omega"].get<double>(), 0.983393310361, 1e-11);
+  for (const auto& fold : j["folds"]) {
+    for (const char* key : {"omega", "eta_min", "eta_max", "ft_rms", "jump"}) {
+      EXPECT_TRUE(fold.contains(key)) << key;
+    }
+  }
+  EXPECT_TRUE(j["warnings"].empty());
+}
+
+TEST(Cli, FrfJsonCsvAndPlot) {
+  const std::string stem = testing::TempDir() + "hertzcont_frf_" + std::to_string(getpid());
+  const Result r = RunCli("frf --sigma 0.013 --zeta 0.005 --omega-min 0.9 --omega-max 1.05 --json --csv " +
+                          stem + ".csv --plot " + stem + ".png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_GT(j["points"].size(), 10u);
+  for (const auto& p : j["points"]) {
+    for (const char* key : {"omega", "sigma", "zeta", "eta_min", "eta_max", "amp_h1", "ft_rms",
+                            "stable", "multipliers", "contact_loss"}) {
+      ASSERT_TRUE(p.contains(key)) << key;
+    }
+  }
+  EXPECT_EQ(j["folds"].size(), 2u);
+  EXPECT_TRUE(j["grazing"].empty());
+  int fold_events = 0;
+  for (const auto& e : j["events"]) fold_events += e["type"] == "fold";
+  EXPECT_EQ(fold_events, 2);
+  // The CSV has one row per point; the plot is a PNG (its signature).
+  std::ifstream csv(stem + ".csv");
+  std::string line;
+  int rows = -1;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, static_cast<int>(j["points"].size()));
+  std::ifstream png(stem + ".png", std::ios::binary);
+  char signature[8] = {};
+  png.read(signature, 8);
+  EXPECT_EQ(std::string(signature + 1, 3), "PNG");
+  std::remove((stem + ".csv").c_str());
+  std::remove((stem + ".png").c_str());
 }
 
 TEST(Cli, DefaultRunsArePaperRig) {

@@ -1,0 +1,341 @@
+// hertzcont frf and hertzcont jumps: the frequency-response curve by harmonic balance and
+// continuation, and its two jump frequencies.
+#include <cmath>
+#include <fstream>
+#include <iostream>
+
+#include "commands.h"
+#include "hertzcont/io/frequency_response_io.h"
+#include "hertzcont/periodic/frequency_response.h"
+
+namespace hertzcont::app {
+namespace {
+
+nlohmann::json OrbitJson(const OrbitSummary& o) {
+  return {{"eta_min", o.eta_min},     {"eta_max", o.eta_max},
+          {"amp_h1", o.amp_h1},       {"ft_rms", o.ft_rms},
+          {"mean_load", o.mean_load}, {"contact_loss", o.min_gap <= 0.0},
+          {"harmonics", o.harmonics}, {"truncation_estimate", o.truncation_estimate}};
+}
+
+nlohmann::json EventJson(const ResponseEvent& e, const RigScales& rig) {
+  nlohmann::json j = OrbitJson(e.orbit);
+  j["type"] = e.type;
+  j["omega"] = e.omega;
+  j["frequency_hz"] = rig.FrequencyHz(e.omega);
+  j["ft_rms_n"] = rig.Load(e.orbit.ft_rms);
+  j["located"] = e.located;
+  j["bracket"] = e.bracket;
+  if (!e.jump.empty()) j["jump"] = e.jump;
+  return j;
+}
+
+// Harmonic balance of the switched force converges only algebraically in H: say so whenever
+// a result loses contact, with the largest truncation estimate among those orbits.
+std::string ContactLossWarning(const FrequencyResponse& r) {
+  double worst = 0.0;
+  int count = 0;
+  const auto consider = [&](const OrbitSummary& o) {
+    if (o.min_gap > 0.0) return;
+    ++count;
+    worst = std::max(worst, o.truncation_estimate);
+  };
+  for (const auto& p : r.points) consider(p.orbit);
+  for (const auto& f : r.folds) consider(f.orbit);
+  if (count == 0) return "";
+  return "contact loss on " + std::to_string(count) +
+         " orbits: harmonic balance of the impacting contact converges slowly in H (largest "
+         "truncation estimate " + Num(worst, 2) + "); treat those results as approximate";
+}
+
+// Shared by frf and jumps: the physical problem, the numerical options, the output.
+class ResponseCommandBase : public Command {
+ protected:
+  void RegisterCommon(CLI::App* sub) {
+    sub->add_option("--sigma", sigma_, "forcing amplitude Fe/Fs (default: the paper's 0.018 rms)");
+    sub->add_option("--zeta", zeta_, "damping ratio (default: the rig's)");
+    sub->add_option("--method", method_, "periodic solver: hb (harmonic balance)")
+        ->check(CLI::IsMember({"hb", "shooting"}))
+        ->capture_default_str();
+    sub->add_option("--harmonics", harmonics_, "harmonics at the start (adapted along the branch)")
+        ->capture_default_str();
+    sub->add_flag("--fixed-harmonics", fixed_harmonics_, "keep H fixed (no adaptation)");
+    sub->add_option("--max-harmonics", max_harmonics_, "upper bound of the adapted H")
+        ->capture_default_str();
+    sub->add_option("--tolerance", tolerance_, "truncation tolerance of the adapted H")
+        ->capture_default_str();
+    sub->add_option("--max-points", max_points_, "continuation points at most")->capture_default_str();
+    rig_.Register(sub);
+    sub->add_flag("--json", json_, "one JSON document on stdout");
+  }
+
+  FrequencyResponseOptions Options(double omega_min, double omega_max) const {
+    if (method_ == "shooting") {
+      throw std::invalid_argument("--method = 'shooting' is not available yet (harmonic balance only)");
+    }
+    RequireOption(harmonics_ >= 1 && harmonics_ <= 1024, "--harmonics", harmonics_, "lie in [1, 1024]");
+    RequireOption(max_harmonics_ >= harmonics_ && max_harmonics_ <= 4096, "--max-harmonics",
+                  max_harmonics_, "lie in [--harmonics, 4096]");
+    RequireOption(tolerance_ > 0.0 && tolerance_ < 1e-2, "--tolerance", tolerance_, "lie in (0, 1e-2)");
+    RequireOption(max_points_ >= 2, "--max-points", max_points_, "be >= 2");
+    FrequencyResponseOptions o;
+    o.omega_min = omega_min;
+    o.omega_max = omega_max;
+    o.harmonic_balance.harmonics = harmonics_;
+    o.harmonic_balance.min_harmonics = std::min(o.harmonic_balance.min_harmonics, harmonics_);
+    o.harmonic_balance.max_harmonics = max_harmonics_;
+    o.harmonic_balance.adaptive = !fixed_harmonics_;
+    if (fixed_harmonics_) o.harmonic_balance.min_harmonics = harmonics_;
+    o.harmonic_balance.truncation_tolerance = tolerance_;
+    o.continuation.max_points = max_points_;
+    return o;
+  }
+
+  void Resolve(double* sigma, double* zeta, PhysicalRig* rig, RigScales* scales) const {
+    *rig = rig_.ToRig();
+    *scales = ReduceRig(*rig);
+    *sigma = sigma_.value_or(PaperSigma());
+    *zeta = zeta_.value_or(scales->zeta);
+    RequireOption(std::isfinite(*sigma) && *sigma > 0.0, "--sigma", *sigma, "be > 0");
+    RequireOption(std::isfinite(*zeta) && *zeta > 0.0, "--zeta", *zeta, "be > 0");
+  }
+
+  // Progress on a terminal: the frequency reached and the points so far.
+  class Progress final : public ContinuationObserver {
+   public:
+    explicit Progress(bool show) : show_(show) {}
+    ~Progress() override {
+      if (show_) std::cerr << "\r" << std::string(50, ' ') << "\r";
+    }
+    bool OnPoint(const BranchPoint& p, int index) override {
+      if (show_ && index % 5 == 0) {
+        std::cerr << "\rcontinuing: omega = " << Num(p.lambda, 6) << ", " << index + 1
+                  << " points   " << std::flush;
+      }
+      return true;
+    }
+
+   private:
+    bool show_;
+  };
+
+  std::optional<double> sigma_, zeta_;
+  std::string method_{"hb"};
+  int harmonics_{12};
+  bool fixed_harmonics_{false};
+  int max_harmonics_{128};
+  double tolerance_{1e-11};
+  int max_points_{5000};
+  RigArguments rig_;
+};
+
+class FrfCommand final : public ResponseCommandBase {
+ public:
+  CLI::App* Register(CLI::App& app) override {
+    CLI::App* sub = app.add_subcommand(
+        "frf", "frequency-response curve by continuation: branches, folds, grazing, stability");
+    RegisterCommon(sub);
+    sub->add_option("--omega-min", omega_min_, "start of the frequency range")->capture_default_str();
+    sub->add_option("--omega-max", omega_max_, "end of the frequency range")->capture_default_str();
+    sub->add_flag("--no-stability", no_stability_, "skip Hill's method (faster)");
+    sub->add_option("--max-step", max_step_, "largest arclength step (smaller: a smoother curve)")
+        ->capture_default_str();
+    sub->add_option("--csv", csv_, "write the points to FILE ('-' for stdout)");
+    sub->add_option("--plot", plot_, "draw the curve into FILE.png or FILE.svg (gnuplot)");
+    sub->add_option("--plot-quantity", plot_quantity_, "load (ft_rms) or amplitude")
+        ->check(CLI::IsMember({"load", "amplitude"}))
+        ->capture_default_str();
+    return sub;
+  }
+
+  int Run() override {
+    double sigma, zeta;
+    PhysicalRig rig;
+    RigScales scales;
+    Resolve(&sigma, &zeta, &rig, &scales);
+    RequireOption(std::isfinite(omega_min_) && omega_min_ > 0.0, "--omega-min", omega_min_, "be > 0");
+    RequireOption(std::isfinite(omega_max_) && omega_max_ > omega_min_, "--omega-max", omega_max_,
+                  "be > --omega-min = " + Num(omega_min_, 17));
+    if (plot_) {
+      const std::string& p = *plot_;
+      const bool known = (p.size() > 4 && (p.substr(p.size() - 4) == ".png" || p.substr(p.size() - 4) == ".svg"));
+      if (!known) throw std::invalid_argument("--plot = '" + p + "' must end in .png or .svg");
+    }
+    FrequencyResponseOptions options = Options(omega_min_, omega_max_);
+    options.stability = !no_stability_;
+    RequireOption(max_step_ > 0.0 && max_step_ <= 1.0, "--max-step", max_step_, "lie in (0, 1]");
+    options.continuation.max_step = max_step_;
+    options.continuation.initial_step = std::min(options.continuation.initial_step, max_step_);
+    Progress progress(StderrIsTerminal() && !json_);
+    const FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
+    if (!r.ok()) throw NotConverged(r.summary.BriefReport());
+
+    if (csv_) {
+      if (*csv_ == "-") {
+        WriteFrequencyResponseCsv(r, &scales, std::cout);
+      } else {
+        std::ofstream out(*csv_);
+        if (!out) throw std::invalid_argument("--csv = '" + *csv_ + "' cannot be written");
+        WriteFrequencyResponseCsv(r, &scales, out);
+      }
+    }
+    if (plot_) {
+      PlotOptions plot;
+      plot.quantity = plot_quantity_ == "load" ? PlotQuantity::kLoadRms : PlotQuantity::kAmplitude;
+      plot.rig = scales;
+      PlotFrequencyResponse(r, plot, *plot_);
+    }
+    if (json_) {
+      PrintJson(Json(r, scales, rig));
+      return kExitOk;
+    }
+    if (csv_ && *csv_ == "-") return kExitOk;
+    PrintText(r, scales);
+    return kExitOk;
+  }
+
+ private:
+  nlohmann::json Json(const FrequencyResponse& r, const RigScales& scales, const PhysicalRig& rig) const {
+    nlohmann::json points = nlohmann::json::array();
+    for (const ResponsePoint& p : r.points) {
+      nlohmann::json j = OrbitJson(p.orbit);
+      j["omega"] = p.omega;
+      j["sigma"] = r.sigma;
+      j["zeta"] = r.zeta;
+      j["frequency_hz"] = scales.FrequencyHz(p.omega);
+      j["ft_rms_n"] = scales.Load(p.orbit.ft_rms);
+      j["contact_loss"] = p.contact_loss;
+      if (!p.multipliers.empty()) {
+        j["stable"] = p.stable;
+        nlohmann::json m = nlohmann::json::array();
+        for (const auto& mu : p.multipliers) m.push_back({mu.real(), mu.imag()});
+        j["multipliers"] = m;
+      }
+      points.push_back(j);
+    }
+    nlohmann::json folds = nlohmann::json::array(), grazing = nlohmann::json::array(),
+                   events = nlohmann::json::array();
+    for (const auto& e : r.folds) folds.push_back(EventJson(e, scales));
+    for (const auto& e : r.grazing) grazing.push_back(EventJson(e, scales));
+    for (const auto& e : r.events) events.push_back(EventJson(e, scales));
+    return {{"sigma", r.sigma},
+            {"zeta", r.zeta},
+            {"method", method_},
+            {"omega_min", omega_min_},
+            {"omega_max", omega_max_},
+            {"points", points},
+            {"folds", folds},
+            {"grazing", grazing},
+            {"events", events},
+            {"summary",
+             {{"points", r.summary.points},
+              {"newton_iterations", r.summary.newton_iterations},
+              {"evaluations", r.summary.evaluations},
+              {"rejected_steps", r.summary.rejected_steps},
+              {"adaptations", r.summary.adaptations},
+              {"seconds", r.summary.seconds},
+              {"report", r.summary.BriefReport()}}},
+            {"warnings", ContactLossWarning(r).empty() ? nlohmann::json::array()
+                                                          : nlohmann::json::array({ContactLossWarning(r)})},
+            {"rig", RigJson(rig, scales)}};
+  }
+
+  void PrintText(const FrequencyResponse& r, const RigScales& scales) const {
+    std::cout << "Frequency response (harmonic balance): sigma = " << Num(r.sigma)
+              << ", zeta = " << Num(r.zeta) << ", omega in [" << Num(omega_min_) << ", "
+              << Num(omega_max_) << "], f_N = " << Num(scales.f_n, 8) << " Hz\n";
+    std::vector<std::vector<std::string>> rows{{"omega", "f [Hz]", "eta_min", "eta_max", "amp_h1",
+                                                "ft_rms", "ft_rms [N]", "stable", "H"}};
+    for (const ResponsePoint& p : r.points) {
+      rows.push_back({Num(p.omega, 10), Num(scales.FrequencyHz(p.omega), 8), Num(p.orbit.eta_min, 8),
+                      Num(p.orbit.eta_max, 8), Num(p.orbit.amp_h1, 8), Num(p.orbit.ft_rms, 8),
+                      Num(scales.Load(p.orbit.ft_rms), 6),
+                      p.multipliers.empty() ? "-" : (p.stable ? "yes" : "no"),
+                      std::to_string(p.orbit.harmonics)});
+    }
+    PrintTable(rows);
+    PrintEvents(r, scales);
+    std::cout << r.summary.BriefReport() << "\n";
+    if (const std::string warning = ContactLossWarning(r); !warning.empty()) {
+      std::cout << "warning: " << warning << "\n";
+    }
+  }
+
+  double omega_min_{0.85}, omega_max_{1.1};
+  bool no_stability_{false};
+  double max_step_{0.1};
+  std::optional<std::string> csv_, plot_;
+  std::string plot_quantity_{"load"};
+
+ public:
+  static void PrintEvents(const FrequencyResponse& r, const RigScales& scales) {
+    if (r.folds.empty()) std::cout << "no folds: a single steady state at every frequency\n";
+    for (const ResponseEvent& f : r.folds) {
+      std::cout << "fold (jump " << f.jump << "): omega = " << Num(f.omega, 12) << " ("
+                << Num(scales.FrequencyHz(f.omega), 10) << " Hz), eta_min = " << Num(f.orbit.eta_min, 9)
+                << ", eta_max = " << Num(f.orbit.eta_max, 9) << ", ft_rms = " << Num(f.orbit.ft_rms, 9)
+                << " (" << Num(scales.Load(f.orbit.ft_rms), 6) << " N)\n";
+    }
+    for (const ResponseEvent& g : r.grazing) {
+      std::cout << "grazing (contact loss begins): omega = " << Num(g.omega, 12) << " ("
+                << Num(scales.FrequencyHz(g.omega), 10) << " Hz)\n";
+    }
+  }
+};
+
+class JumpsCommand final : public ResponseCommandBase {
+ public:
+  CLI::App* Register(CLI::App& app) override {
+    CLI::App* sub = app.add_subcommand("jumps", "the two jump frequencies (folds) of the resonance");
+    RegisterCommon(sub);
+    sub->add_option("--sigma-min", sigma_min_, "fold locus over a forcing range (two-parameter)");
+    sub->add_option("--sigma-max", sigma_max_, "fold locus over a forcing range (two-parameter)");
+    return sub;
+  }
+
+  int Run() override {
+    if (sigma_min_ || sigma_max_) {
+      throw std::invalid_argument(
+          "--sigma-min/--sigma-max: the two-parameter fold locus is not available yet");
+    }
+    double sigma, zeta;
+    PhysicalRig rig;
+    RigScales scales;
+    Resolve(&sigma, &zeta, &rig, &scales);
+    // Start well below the resonance, where the steady state is unique, and stop at the
+    // second fold.
+    FrequencyResponseOptions options = Options(0.6, 1.5);
+    options.stability = false;
+    options.stop_after_two_folds = true;
+    Progress progress(StderrIsTerminal() && !json_);
+    const FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
+    if (!r.ok()) throw NotConverged(r.summary.BriefReport());
+    if (json_) {
+      nlohmann::json folds = nlohmann::json::array();
+      for (const auto& f : r.folds) folds.push_back(EventJson(f, scales));
+      nlohmann::json grazing = nlohmann::json::array();
+      for (const auto& g : r.grazing) grazing.push_back(EventJson(g, scales));
+      const std::string warning = ContactLossWarning(r);
+      PrintJson({{"sigma", sigma}, {"zeta", zeta}, {"method", method_}, {"folds", folds},
+                 {"grazing", grazing}, {"summary", r.summary.BriefReport()},
+                 {"warnings", warning.empty() ? nlohmann::json::array() : nlohmann::json::array({warning})}});
+      return kExitOk;
+    }
+    std::cout << "Jumps (harmonic balance): sigma = " << Num(sigma) << ", zeta = " << Num(zeta) << "\n";
+    FrfCommand::PrintEvents(r, scales);
+    if (const std::string warning = ContactLossWarning(r); !warning.empty()) {
+      std::cout << "warning: " << warning << "\n";
+    }
+    return kExitOk;
+  }
+
+ private:
+  std::optional<double> sigma_min_, sigma_max_;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> MakeFrfCommand() { return std::make_unique<FrfCommand>(); }
+std::unique_ptr<Command> MakeJumpsCommand() { return std::make_unique<JumpsCommand>(); }
+
+}  // namespace hertzcont::app

@@ -1,0 +1,137 @@
+#include "hertzcont/io/frequency_response_io.h"
+
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "hertzcont/core/check.h"
+
+namespace hertzcont {
+namespace {
+
+std::string Full(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", x);
+  return buffer;
+}
+
+double Quantity(const OrbitSummary& o, PlotQuantity q) {
+  return q == PlotQuantity::kLoadRms ? o.ft_rms : 0.5 * (o.eta_max - o.eta_min);
+}
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
+void WriteFrequencyResponseCsv(const FrequencyResponse& r, const RigScales* rig,
+                               std::ostream& out) {
+  out << "omega,eta_min,eta_max,amp_h1,ft_rms,mean_load,stable,contact_loss,harmonics,"
+         "truncation_estimate,multiplier_1_abs,multiplier_2_abs";
+  if (rig != nullptr) out << ",f_hz,ft_rms_n";
+  out << "\n";
+  for (const ResponsePoint& p : r.points) {
+    const auto multiplier = [&](size_t i) {
+      return i < p.multipliers.size() ? Full(std::abs(p.multipliers[i])) : std::string();
+    };
+    out << Full(p.omega) << ',' << Full(p.orbit.eta_min) << ',' << Full(p.orbit.eta_max) << ','
+        << Full(p.orbit.amp_h1) << ',' << Full(p.orbit.ft_rms) << ',' << Full(p.orbit.mean_load)
+        << ',' << (p.multipliers.empty() ? "" : (p.stable ? "1" : "0")) << ','
+        << (p.contact_loss ? 1 : 0) << ',' << p.orbit.harmonics << ','
+        << Full(p.orbit.truncation_estimate) << ',' << multiplier(0) << ',' << multiplier(1);
+    if (rig != nullptr) out << ',' << Full(rig->FrequencyHz(p.omega)) << ',' << Full(rig->Load(p.orbit.ft_rms));
+    out << "\n";
+  }
+}
+
+void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& options,
+                           const std::string& path) {
+  std::string terminal;
+  if (EndsWith(path, ".png")) {
+    terminal = "pngcairo size 1100,750 font 'DejaVu Sans,12'";
+  } else if (EndsWith(path, ".svg")) {
+    terminal = "svg size 1100,750 dynamic font 'DejaVu Sans,12'";
+  } else {
+    throw std::invalid_argument("--plot = '" + path + "' must end in .png or .svg");
+  }
+  std::ostringstream script;
+  script << "set terminal " << terminal << "\n";
+  script << "set output '" << path << "'\n";
+  script << "set grid\nset key top right\n";  // softening: the resonance leans left
+
+  std::string xlabel = "excitation frequency {/Symbol w}/{/Symbol w}_N";
+  if (options.rig) {
+    char hz[32];
+    std::snprintf(hz, sizeof hz, "%.1f", options.rig->f_n);
+    xlabel += std::string(" (f_N = ") + hz + " Hz)";
+  }
+  script << "set xlabel \"" << xlabel << "\"\n";
+  script << "set ylabel \""
+         << (options.quantity == PlotQuantity::kLoadRms ? "rms contact load (F_T)_{rms}/F_s"
+                                                          : "displacement amplitude (eta_{max} - eta_{min})/2")
+         << "\"\n";
+  char parameters[96];
+  std::snprintf(parameters, sizeof parameters, "{/Symbol s} = %.4g, {/Symbol z} = %.4g", r.sigma,
+                r.zeta);
+  const std::string title = options.title.empty() ? parameters : options.title;
+  script << "set title \"" << title << "\"\n";
+  // Stable and unstable runs become separate blocks (blank-line separated) of two data sets.
+  std::ostringstream stable, unstable, folds, grazing;
+  bool any_stability = false;
+  for (size_t i = 0; i < r.points.size(); ++i) {
+    const ResponsePoint& p = r.points[i];
+    any_stability = any_stability || !p.multipliers.empty();
+    const bool is_stable = p.multipliers.empty() || p.stable;
+    const std::string row = Full(p.omega) + " " + Full(Quantity(p.orbit, options.quantity)) + "\n";
+    (is_stable ? stable : unstable) << row;
+    if (i + 1 < r.points.size()) {
+      const ResponsePoint& next = r.points[i + 1];
+      const bool next_stable = next.multipliers.empty() || next.stable;
+      if (next_stable != is_stable) {
+        // Join the two runs at their common end so the curve has no gap.
+        const std::string join =
+            Full(next.omega) + " " + Full(Quantity(next.orbit, options.quantity)) + "\n";
+        (is_stable ? stable : unstable) << join << "\n";
+        (next_stable ? stable : unstable) << row;
+      }
+    }
+  }
+  for (const ResponseEvent& f : r.folds) {
+    folds << Full(f.omega) << " " << Full(Quantity(f.orbit, options.quantity)) << " \"jump "
+          << f.jump << "\"\n";
+  }
+  for (const ResponseEvent& g : r.grazing) {
+    grazing << Full(g.omega) << " " << Full(Quantity(g.orbit, options.quantity)) << "\n";
+  }
+  script << "$stable << EOD\n" << stable.str() << "EOD\n";
+  script << "$unstable << EOD\n" << unstable.str() << "\nEOD\n";
+  script << "$folds << EOD\n" << folds.str() << "\nEOD\n";
+  script << "$grazing << EOD\n" << grazing.str() << "\nEOD\n";
+  script << "plot $stable with lines lw 2 lc rgb '#1f4e99' title '"
+         << (any_stability ? "stable" : "branch") << "'";
+  if (!unstable.str().empty()) {
+    script << ", $unstable with lines lw 2 dt 2 lc rgb '#c0392b' title 'unstable'";
+  }
+  if (!r.folds.empty()) {
+    script << ", $folds using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'folds (jumps)'"
+           << ", $folds using 1:2:3 with labels offset 1.5,0.8 left notitle";
+  }
+  if (!r.grazing.empty()) {
+    script << ", $grazing using 1:2 with points pt 6 ps 2 lw 2 lc rgb '#e67e22' title "
+              "'grazing (contact loss)'";
+  }
+  script << "\n";
+  // gnuplot talks on stderr only: stdout may carry a JSON document.
+  FILE* pipe = popen("gnuplot 1>&2", "w");
+  if (pipe == nullptr) throw std::runtime_error("cannot start gnuplot (install gnuplot-nox)");
+  const std::string text = script.str();
+  std::fwrite(text.data(), 1, text.size(), pipe);
+  const int status = pclose(pipe);
+  if (status != 0) {
+    throw std::runtime_error("gnuplot failed (exit status " + std::to_string(status) +
+                             "); is gnuplot-nox installed?");
+  }
+}
+
+}  // namespace hertzcont
