@@ -16,6 +16,7 @@ add_library(hertzcont
   hertzcont/periodic/harmonic_balance.cc
   hertzcont/periodic/frequency_response.cc
   hertzcont/io/frequency_response_io.cc
+  hertzcont/sweep/stepped_sine_sweep.cc
 )
 add_library(hertzcont::hertzcont ALIAS hertzcont)
 target_include_directories(hertzcont PUBLIC

@@ -12,6 +12,7 @@ std::unique_ptr<Command> MakeBackboneCommand();
 std::unique_ptr<Command> MakeSimulateCommand();
 std::unique_ptr<Command> MakeFrfCommand();
 std::unique_ptr<Command> MakeJumpsCommand();
+std::unique_ptr<Command> MakeSweepCommand();
 
 inline std::vector<std::unique_ptr<Command>> MakeCommands() {
   std::vector<std::unique_ptr<Command>> commands;
@@ -19,6 +20,7 @@ inline std::vector<std::unique_ptr<Command>> MakeCommands() {
   commands.push_back(MakeBackboneCommand());
   commands.push_back(MakeFrfCommand());
   commands.push_back(MakeJumpsCommand());
+  commands.push_back(MakeSweepCommand());
   commands.push_back(MakeSimulateCommand());
   return commands;
 }
