@@ -166,8 +166,7 @@ TEST(HarmonicBalance, HertzOrbitsMatchCvodeSteadyStates) {
   const Branch branch = Continue(hb, hb.LinearGuess(V1(0.0), 0.9), 0.9, continuation);
   ASSERT_TRUE(branch.summary.ok()) << branch.summary.BriefReport();
   int lower = 0, upper = 0;
-  for (size_t i = 0; i < branch.points.size(); i += 3) {
-    const BranchPoint& p = branch.points[i];
+  for (const BranchPoint& p : branch.points) {
     if (p.monitors[1] >= 0.0) continue;  // unstable: CVODE cannot settle on it
     hb.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2);
     const OrbitSummary s = hb.Summarize(p.u, p.lambda);

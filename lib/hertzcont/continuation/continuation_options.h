@@ -8,7 +8,7 @@ namespace hertzcont {
 struct ContinuationOptions {
   double initial_step{0.02};    ///< arclength of the first step (in the (u, lambda) norm)
   double min_step{1e-7};        ///< below this a failing step ends the run
-  double max_step{0.5};         ///< upper bound of the arclength step
+  double max_step{1.0};         ///< upper bound of the arclength step
   double lambda_min{-std::numeric_limits<double>::infinity()};  ///< stop below
   double lambda_max{std::numeric_limits<double>::infinity()};   ///< stop above
   int direction{+1};            ///< initial sign of d lambda / ds
@@ -17,14 +17,22 @@ struct ContinuationOptions {
   /// Newton stops when its estimated error (inf-norm of the remaining correction) is below.
   double newton_tolerance{1e-11};
   /// Newton iterations the step controller aims at: fewer grow the step, more shrink it.
-  int target_newton_iterations{3};
-  double max_tangent_angle{0.35};  ///< radians between successive tangents (else the step halves)
+  int target_newton_iterations{4};
+  /// Radians between successive tangents (else the step halves). Larger steps risk jumping
+  /// to a neighbouring branch; 0.6 holds on the benchmark curves with margin.
+  double max_tangent_angle{0.6};
+  /// A corrected point further than this times the step from its predictor is rejected (the
+  /// corrector has jumped to another part of the branch).
+  double max_corrector_distance{0.3};
   double max_step_growth{2.0};
   bool locate_events{true};
   /// Stop once this many folds have been located (0: never), e.g. to find two jumps quickly.
   int stop_after_folds{0};
-  /// Events are bisected along the branch until the arclength bracket is below this.
+  /// Events are bisected along the branch until the arclength bracket is below this...
   double event_tolerance{1e-9};
+  /// ...or, for folds, until the tangent's lambda component is below this (the fold's lambda
+  /// error is then of order its square over the branch curvature).
+  double fold_tangent_tolerance{1e-10};
 
   bool IsValid(std::string* why) const;
 };

@@ -123,6 +123,19 @@ bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
   return true;
 }
 
+// The corrector's last bordered matrix [J, J_lambda; t^T] was factorised one Newton step
+// before convergence: solving it for e_(n+1) gives the new tangent, oriented along t, at the
+// cost of one back-substitution. Its error is that of the last Newton step (below tolerance).
+bool TangentFromLastFactorisation(Workspace& ws, Vector* t) {
+  ws.rhs.setZero();
+  ws.rhs[ws.n] = 1.0;
+  *t = ws.lu.solve(ws.rhs);
+  const double norm = t->norm();
+  if (!std::isfinite(norm) || norm == 0.0) return false;
+  *t /= norm;
+  return true;
+}
+
 Vector MonitorsAt(const ContinuationProblem& problem, const Vector& y) {
   Vector values;
   const int n = static_cast<int>(y.size()) - 1;
@@ -154,21 +167,21 @@ struct Segment {
     int iterations = 0;
     const Vector pred = ya + s * ta;
     if (!Correct(problem, ws, ta, pred, options, y, &iterations)) return false;
-    return t == nullptr || Tangent(problem, ws, *y, ta, t);
+    return t == nullptr || TangentFromLastFactorisation(ws, t);
   }
 };
 
 // Illinois false position for g(s) = 0 on [a, b] with g(a) g(b) < 0.
 template <typename G>
 bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance, double* root,
-              double* bracket) {
+              double* bracket, double value_tolerance = 0.0) {
   int side = 0;
   for (int iteration = 0; iteration < 80; ++iteration) {
     double s = (a * gb - b * ga) / (gb - ga);
     if (!(s > a && s < b)) s = 0.5 * (a + b);
     double gs;
     if (!g(s, &gs)) return false;
-    if (gs == 0.0 || b - a < tolerance) {
+    if (std::abs(gs) <= value_tolerance || b - a < tolerance) {
       *root = s;
       *bracket = b - a;
       return true;
@@ -232,8 +245,11 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
       return true;
     };
     double root = 0.5 * h, bracket = h;
-    const bool found =
-        FindRoot(g, 0.0, values.first, h, values.second, options.event_tolerance, &root, &bracket);
+    // At a fold lambda is stationary: lambda(s) - lambda_fold ~ t_lambda^2 / (2 lambda''), so a
+    // tangent component below fold_tangent_tolerance pins lambda far below it.
+    const double value_tolerance = which < 0 ? options.fold_tangent_tolerance : 0.0;
+    const bool found = FindRoot(g, 0.0, values.first, h, values.second, options.event_tolerance,
+                                &root, &bracket, value_tolerance);
     Event event;
     event.type = which < 0 ? EventType::kFold : TypeOf(problem.monitor_kind(which));
     event.monitor = which;
@@ -242,6 +258,7 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     event.bracket = bracket;
     if (segment.At(root, &y, &t)) {
       event.point = MakePoint(problem, y, t, 0);
+      if (which < 0) event.located = event.located || std::abs(t[n]) <= options.fold_tangent_tolerance;
     } else {
       event.located = false;
       event.point = a;
@@ -269,8 +286,12 @@ bool ContinuationOptions::IsValid(std::string* why) const {
                     target_newton_iterations, "be >= 1", why) &&
          CheckField(max_tangent_angle > 0.0 && max_tangent_angle < 1.5, "max_tangent_angle",
                     max_tangent_angle, "lie in (0, 1.5) rad", why) &&
+         CheckField(max_corrector_distance > 0.0, "max_corrector_distance", max_corrector_distance,
+                    "be > 0", why) &&
          CheckField(max_step_growth > 1.0, "max_step_growth", max_step_growth, "be > 1", why) &&
          CheckField(event_tolerance > 0.0, "event_tolerance", event_tolerance, "be > 0", why) &&
+         CheckField(fold_tangent_tolerance >= 0.0 && fold_tangent_tolerance < 1e-3,
+                    "fold_tangent_tolerance", fold_tangent_tolerance, "lie in [0, 1e-3)", why) &&
          CheckField(stop_after_folds >= 0, "stop_after_folds", stop_after_folds, "be >= 0", why);
 }
 
@@ -356,9 +377,15 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     const Vector predictor = y + h * t;
     const bool corrected = Correct(problem, ws, t, predictor, options, &y_new, &iterations);
     summary.newton_iterations += iterations;
-    bool accepted = corrected && Tangent(problem, ws, y_new, t, &t_new);
+    bool accepted = corrected && TangentFromLastFactorisation(ws, &t_new);
     const double angle = accepted ? std::acos(std::clamp(t.dot(t_new), -1.0, 1.0)) : 0.0;
     if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
+    // A resolved step moves the corrector about curvature h^2 / 2 off the predictor; a jump
+    // to another part of the curve (whose tangent may look alike) moves it much further.
+    if (accepted && (y_new - predictor).norm() > options.max_corrector_distance * h &&
+        h > options.min_step) {
+      accepted = false;
+    }
     if (!accepted) {
       ++summary.rejected_steps;
       if (h <= options.min_step) {

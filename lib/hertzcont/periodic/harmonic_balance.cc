@@ -411,8 +411,10 @@ bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/) {
   if (estimate > tolerance) {
     const int extra = rho < 1.0 ? static_cast<int>(std::ceil(std::log(tolerance / estimate) / std::log(rho)))
                                 : harmonics_;
-    target = std::max(harmonics_ + extra + 2, harmonics_ + std::max(2, harmonics_ / 4));
-  } else if (estimate < 1e-3 * tolerance && rho > 0.0 && rho < 1.0) {
+    // Aim a decade below the tolerance, so the next points along the branch fit as well.
+    const int margin = rho < 1.0 ? static_cast<int>(std::ceil(std::log(0.1) / std::log(rho))) : 2;
+    target = std::max(harmonics_ + extra + margin, harmonics_ + std::max(2, harmonics_ / 4));
+  } else if (estimate < 1e-4 * tolerance && rho > 0.0 && rho < 1.0) {
     // Shrink to where the estimate would be a tenth of the tolerance, with hysteresis.
     const int fewer = static_cast<int>(std::floor(std::log(0.1 * tolerance / estimate) / std::log(rho)));
     target = harmonics_ + fewer;

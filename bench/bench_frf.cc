@@ -1,0 +1,161 @@
+// bench_frf: the benchmark curve sigma = 0.013, zeta = 0.005 on omega in [0.85, 1.1] by
+// harmonic balance and continuation, against a brute-force stepped-sine CVODE sweep that
+// locates the same two jumps to a frequency step of 1e-3, all in one run. Quote medians
+// (--benchmark_repetitions=5 --benchmark_report_aggregates_only=true); docs/performance.md.
+#include <benchmark/benchmark.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+#include "hertzcont/model/hertz_contact.h"
+#include "hertzcont/periodic/frequency_response.h"
+#include "hertzcont/sweep/stepped_sine_sweep.h"
+
+extern char** environ;
+
+namespace hertzcont {
+namespace {
+
+constexpr double kSigma = 0.013, kZeta = 0.005;
+// AUTO-07p's folds (data/reference/public_checks.json).
+constexpr double kFoldDown = 0.956378235770, kFoldUp = 0.983393310361;
+
+FrequencyResponseOptions CurveOptions(double tolerance, bool stability) {
+  FrequencyResponseOptions o;
+  o.omega_min = 0.85;
+  o.omega_max = 1.1;
+  o.stability = stability;
+  o.harmonic_balance.truncation_tolerance = tolerance;
+  return o;
+}
+
+// A benchmark that computed the wrong thing would be worthless: check before timing.
+void RequireAccurateFolds(const FrequencyResponse& r, double tolerance, benchmark::State& state) {
+  if (r.folds.size() != 2 || std::abs(r.folds[0].omega - kFoldDown) > tolerance ||
+      std::abs(r.folds[1].omega - kFoldUp) > tolerance) {
+    state.SkipWithError("folds are not at the reference values");
+  }
+}
+
+void BM_FrfCurve(benchmark::State& state) {
+  const double tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
+  const FrequencyResponseOptions options = CurveOptions(tolerance, false);
+  const FrequencyResponse check = HertzFrequencyResponse(kSigma, kZeta, options);
+  RequireAccurateFolds(check, std::max(1e-9, 100 * tolerance), state);
+  for (auto _ : state) {
+    FrequencyResponse r = HertzFrequencyResponse(kSigma, kZeta, options);
+    benchmark::DoNotOptimize(r.folds.data());
+  }
+  state.counters["points"] = static_cast<double>(check.points.size());
+  state.counters["evaluations"] = check.summary.evaluations;
+  state.counters["fold_err"] =
+      std::max(std::abs(check.folds[0].omega - kFoldDown), std::abs(check.folds[1].omega - kFoldUp));
+}
+BENCHMARK(BM_FrfCurve)->Arg(6)->Arg(8)->Arg(10)->Arg(11)->Unit(benchmark::kMillisecond);
+
+void BM_FrfCurveWithStability(benchmark::State& state) {
+  const FrequencyResponseOptions options = CurveOptions(1e-11, true);
+  for (auto _ : state) {
+    FrequencyResponse r = HertzFrequencyResponse(kSigma, kZeta, options);
+    benchmark::DoNotOptimize(r.points.data());
+  }
+}
+BENCHMARK(BM_FrfCurveWithStability)->Unit(benchmark::kMillisecond);
+
+// The whole `hertzcont jumps` process: start-up, FFTW planning, option parsing included.
+void BM_JumpsProcess(benchmark::State& state) {
+  char arg0[] = HERTZCONT_CLI;
+  char arg1[] = "jumps";
+  char arg2[] = "--sigma";
+  char arg3[] = "0.013";
+  char arg4[] = "--zeta";
+  char arg5[] = "0.005";
+  char* argv[] = {arg0, arg1, arg2, arg3, arg4, arg5, nullptr};
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", 0x1 /* O_WRONLY */, 0);
+  for (auto _ : state) {
+    pid_t pid;
+    if (posix_spawn(&pid, HERTZCONT_CLI, &actions, nullptr, argv, environ) != 0) {
+      state.SkipWithError("cannot start hertzcont");
+      break;
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) state.SkipWithError("jumps failed");
+  }
+  posix_spawn_file_actions_destroy(&actions);
+}
+BENCHMARK(BM_JumpsProcess)->Unit(benchmark::kMillisecond);
+
+// Baseline: what a user without continuation does. Increasing and decreasing scans with a
+// step of 1e-3 across both jumps (0.95 .. 0.99), each frequency integrated to steady state.
+void BM_CvodeSweepBaseline(benchmark::State& state) {
+  const HertzContact model(kZeta);
+  for (auto _ : state) {
+    int jumps = 0;
+    for (int direction : {+1, -1}) {
+      SteppedSineOptions o;
+      o.omega_start = direction > 0 ? 0.95 : 0.99;
+      o.omega_end = direction > 0 ? 0.99 : 0.95;
+      o.steps = 41;
+      o.steady_state.tolerance = 1e-7;
+      o.steady_state.samples_per_period = 64;
+      const SweepResult r = SteppedSineSweep(model, HertzContact::Load(kSigma, 0.0),
+                                             Vector::Zero(1), Vector::Zero(1), o);
+      jumps += static_cast<int>(r.jumps.size());
+    }
+    if (jumps != 2) state.SkipWithError("the sweep did not see both jumps");
+  }
+}
+BENCHMARK(BM_CvodeSweepBaseline)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// Breakdown of one Newton step at the H the curve uses near each fold (9 and 33).
+void BM_HbResidual(benchmark::State& state) {
+  const HertzContact model(kZeta);
+  HarmonicBalanceOptions options;
+  options.harmonics = static_cast<int>(state.range(0));
+  const HarmonicBalance hb(model, HertzContact::Load(kSigma, 0.0), options);
+  const Vector u = hb.LinearGuess(Vector::Zero(1), 0.97);
+  Vector r;
+  for (auto _ : state) {
+    hb.Evaluate(u, 0.97, &r, nullptr, nullptr);
+    benchmark::DoNotOptimize(r.data());
+  }
+}
+BENCHMARK(BM_HbResidual)->Arg(9)->Arg(33)->Unit(benchmark::kMicrosecond);
+
+void BM_HbResidualAndJacobian(benchmark::State& state) {
+  const HertzContact model(kZeta);
+  HarmonicBalanceOptions options;
+  options.harmonics = static_cast<int>(state.range(0));
+  const HarmonicBalance hb(model, HertzContact::Load(kSigma, 0.0), options);
+  const Vector u = hb.LinearGuess(Vector::Zero(1), 0.97);
+  Vector r, jl;
+  Matrix j;
+  for (auto _ : state) {
+    hb.Evaluate(u, 0.97, &r, &j, &jl);
+    benchmark::DoNotOptimize(j.data());
+  }
+}
+BENCHMARK(BM_HbResidualAndJacobian)->Arg(9)->Arg(33)->Unit(benchmark::kMicrosecond);
+
+void BM_BorderedLu(benchmark::State& state) {
+  const int n = 2 * static_cast<int>(state.range(0)) + 2;
+  const Matrix a = Matrix::Random(n, n) + n * Matrix::Identity(n, n);
+  Eigen::PartialPivLU<Matrix> lu(n);
+  for (auto _ : state) {
+    lu.compute(a);
+    benchmark::DoNotOptimize(lu.matrixLU().data());
+  }
+}
+BENCHMARK(BM_BorderedLu)->Arg(9)->Arg(33)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace hertzcont
+
+BENCHMARK_MAIN();
