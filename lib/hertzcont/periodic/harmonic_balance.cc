@@ -100,7 +100,7 @@ double HarmonicBalance::OmegaAt(double lambda) const {
   return parameter_ == Parameter::kOmega ? lambda : load_.omega;
 }
 
-void HarmonicBalance::Sample(const Vector& u, double omega) const {
+void HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians) const {
   Work& w = *work_;
   RealFft& fft = *ffts_.at(samples_);
   const int m = w.m;
@@ -124,8 +124,10 @@ void HarmonicBalance::Sample(const Vector& u, double omega) const {
   for (int j = 0; j < samples_; ++j) {
     w.qj = w.q.col(j);
     w.vj = omega * w.dq_dphi.col(j);
-    model_.NaturalForce(w.qj, w.vj, &w.fj, &w.dq, &w.dv);
+    model_.NaturalForce(w.qj, w.vj, &w.fj, with_jacobians ? &w.dq : nullptr,
+                        with_jacobians ? &w.dv : nullptr);
     w.f.col(j) = w.fj;
+    if (!with_jacobians) continue;
     for (int d = 0; d < n_; ++d) {
       for (int l = 0; l < n_; ++l) {
         w.df_dq(d * n_ + l, j) = w.dq(d, l);
@@ -143,7 +145,8 @@ bool HarmonicBalance::Evaluate(const Vector& u, double lambda, Vector* residual,
   if (u.size() != size) return false;
   const double omega = OmegaAt(lambda);
   const double scale = parameter_ == Parameter::kForcingScale ? lambda : 1.0;
-  Sample(u, omega);
+  const bool need_lambda = jacobian_lambda != nullptr && parameter_ == Parameter::kOmega;
+  Sample(u, omega, jacobian_u != nullptr || need_lambda);
   RealFft& fft = *ffts_.at(samples_);
   auto spectrum = fft.spectrum();
   auto real = fft.real();
@@ -320,8 +323,8 @@ void HarmonicBalance::Monitors(const Vector& u, double lambda, Vector* values) c
 
 OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   const double omega = OmegaAt(lambda);
-  Sample(u, omega);
-  const Work& w = *work_;
+  Sample(u, omega, false);
+  Work& w = *work_;
   OrbitSummary s;
   s.harmonics = harmonics_;
   const double spacing = 2.0 * std::numbers::pi / samples_;
@@ -350,7 +353,8 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
       int best = 0;
       double best_gap = INFINITY;
       for (int j = 0; j < samples_; ++j) {
-        model_.Gaps(w.q.col(j), &gap, nullptr);
+        w.qj = w.q.col(j);  // into the work vector: no temporary per sample
+        model_.Gaps(w.qj, &gap, nullptr);
         if (gap[i] < best_gap) {
           best_gap = gap[i];
           best = j;

@@ -96,7 +96,8 @@ class HarmonicBalance final : public ContinuationProblem {
 
  private:
   struct Work;
-  void Sample(const Vector& u, double omega) const;  // fills q, q' samples and force samples
+  // Fills the q, q' and force samples, and the force Jacobians' samples when asked.
+  void Sample(const Vector& u, double omega, bool with_jacobians) const;
   double Refine(const Vector& u, int dof, double phi, int direction) const;
 
   const Oscillator& model_;
