@@ -45,7 +45,7 @@ void BM_FrfCurve(benchmark::State& state) {
   const double tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
   const FrequencyResponseOptions options = CurveOptions(tolerance, false);
   const FrequencyResponse check = HertzFrequencyResponse(kSigma, kZeta, options);
-  RequireAccurateFolds(check, std::max(1e-9, 100 * tolerance), state);
+  RequireAccurateFolds(check, 1e-9, state);  // the accuracy the benchmark is defined at
   for (auto _ : state) {
     FrequencyResponse r = HertzFrequencyResponse(kSigma, kZeta, options);
     benchmark::DoNotOptimize(r.folds.data());
@@ -55,7 +55,7 @@ void BM_FrfCurve(benchmark::State& state) {
   state.counters["fold_err"] =
       std::max(std::abs(check.folds[0].omega - kFoldDown), std::abs(check.folds[1].omega - kFoldUp));
 }
-BENCHMARK(BM_FrfCurve)->Arg(6)->Arg(8)->Arg(10)->Arg(11)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FrfCurve)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Unit(benchmark::kMillisecond);
 
 void BM_FrfCurveWithStability(benchmark::State& state) {
   const FrequencyResponseOptions options = CurveOptions(1e-11, true);

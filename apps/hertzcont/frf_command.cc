@@ -124,7 +124,7 @@ class ResponseCommandBase : public Command {
   int harmonics_{12};
   bool fixed_harmonics_{false};
   int max_harmonics_{128};
-  double tolerance_{1e-11};
+  double tolerance_{1e-9};
   int max_points_{5000};
   RigArguments rig_;
 };

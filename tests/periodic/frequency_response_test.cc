@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "hertzcont/analytic/multiple_scales.h"
+#include "hertzcont/continuation/continue.h"
+#include "hertzcont/model/hertz_contact.h"
 
 namespace hertzcont {
 namespace {
@@ -70,6 +72,31 @@ TEST(FrequencyResponse, FoldFrequenciesConvergeInH) {
     // Once converged to rounding, differences cannot fall further.
     EXPECT_TRUE(d2 > d3 || d2 < 1e-12) << "fold " << f << ": " << d2 << " " << d3;
   }
+}
+
+TEST(FrequencyResponse, DefaultAccuracyHoldsAtEveryPoint) {
+  // The default truncation tolerance must deliver every point's eta_min, eta_max and ft_rms
+  // to 1e-8 (the accuracy the benchmark asks for): each point is solved again at its omega
+  // with H = 128, converged to rounding there (table in docs/validation.md), and compared.
+  FrequencyResponseOptions options;
+  options.stability = false;
+  const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
+  const HertzContact model(0.005);
+  HarmonicBalanceOptions fine;
+  fine.harmonics = 128;
+  fine.adaptive = false;
+  fine.hill_harmonics = 0;
+  const HarmonicBalance reference(model, HertzContact::Load(0.013, 0.0), fine);
+  for (const ResponsePoint& p : r.points) {
+    Vector u = Vector::Zero(reference.num_unknowns());
+    u.head(p.harmonics.size()) = p.harmonics;
+    ASSERT_TRUE(SolveAtFixedLambda(reference, p.omega, &u)) << p.omega;
+    const OrbitSummary s = reference.Summarize(u, p.omega);
+    EXPECT_NEAR(p.orbit.eta_min, s.eta_min, 1e-8) << p.omega;
+    EXPECT_NEAR(p.orbit.eta_max, s.eta_max, 1e-8) << p.omega;
+    EXPECT_NEAR(p.orbit.ft_rms, s.ft_rms, 1e-8) << p.omega;
+  }
+  ASSERT_EQ(r.folds.size(), 2u);
 }
 
 TEST(FrequencyResponse, JumpLabelsStabilityAndInvariantAlongTheBenchmarkCurve) {

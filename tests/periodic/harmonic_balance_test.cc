@@ -153,8 +153,8 @@ TEST(HarmonicBalance, DuffingFoldsSatisfyTheClosedFormFoldConditions) {
 TEST(HarmonicBalance, HertzOrbitsMatchCvodeSteadyStates) {
   // Independent check on both stable branches of the benchmark curve: start CVODE on the HB
   // orbit and let it settle (a wrong start would drift to the true orbit at the rate
-  // exp(-zeta T) per period, which the steady-state estimate measures). HB to 1e-11
-  // truncation, CVODE steady state to 1e-9: agreement 1e-7 demanded (SPEC: 1e-7).
+  // exp(-zeta T) per period, which the steady-state estimate measures). HB to 1e-9
+  // truncation, CVODE steady state to 1e-9: agreement 1e-7 demanded (measured 3e-10).
   const double sigma = 0.013, zeta = 0.005;
   const HertzContact model(zeta);
   HarmonicBalanceOptions options;

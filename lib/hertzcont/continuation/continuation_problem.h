@@ -27,9 +27,12 @@ class ContinuationProblem {
     values->resize(0);
   }
 
-  /// Called on each accepted point: may refine the discretisation (and change n). Returns
-  /// true when it did; Remap() then carries vectors of the old size to the new one.
-  virtual bool Adapt(const Vector& /*u*/, double /*lambda*/) { return false; }
+  /// Called on each accepted point and each located event: may refine the discretisation
+  /// (and change n); coarsening only where allowed. Returns true when it changed it; Remap()
+  /// then carries vectors of the old size to the new one.
+  virtual bool Adapt(const Vector& /*u*/, double /*lambda*/, bool /*allow_coarsening*/ = true) {
+    return false;
+  }
   virtual Vector Remap(const Vector& v) const { return v; }
 };
 

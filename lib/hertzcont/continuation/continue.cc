@@ -425,26 +425,59 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       h_used = s_bound;
     }
     BranchPoint point = MakePoint(problem, y_new, t_new, iterations);
-    if (options.locate_events) {
-      LocateEvents(problem, ws, options, branch.points.back(), point, h_used, index,
-                   &branch.events);
-    }
-    if (!beyond && problem.Adapt(point.u, point.lambda)) {
-      // The discretisation changed: carry the point and tangent over and correct again.
-      ++summary.adaptations;
+    // Carries a point (and its tangent) to the current discretisation and corrects it there.
+    const auto carry = [&](BranchPoint* p) {
       ws.Resize(problem.num_unknowns());
       Vector tangent(ws.n + 1);
-      tangent << problem.Remap(t_new.head(t_new.size() - 1)), t_new[t_new.size() - 1];
+      tangent << problem.Remap(p->tangent.head(p->tangent.size() - 1)),
+          p->tangent[p->tangent.size() - 1];
       tangent.normalize();
-      const Vector guess = Stack(problem.Remap(point.u), point.lambda);
-      if (!Correct(problem, ws, tangent, guess, options, &y_new, &iterations) ||
-          !Tangent(problem, ws, y_new, tangent, &t_new)) {
-        return finish(ContinuationTermination::kStepTooSmall,
-                      "the corrector failed after refining the discretisation at lambda = " +
-                          FormatValue(point.lambda));
+      const Vector guess = Stack(problem.Remap(p->u), p->lambda);
+      Vector yc, tc;
+      int carried_iterations = 0;
+      if (!Correct(problem, ws, tangent, guess, options, &yc, &carried_iterations) ||
+          !Tangent(problem, ws, yc, tangent, &tc)) {
+        return false;
       }
-      point = MakePoint(problem, y_new, t_new, iterations);
+      *p = MakePoint(problem, yc, tc, carried_iterations);
+      return true;
+    };
+    const auto refinement_failed = [&](double lambda) {
+      return finish(ContinuationTermination::kStepTooSmall,
+                    "the corrector failed after refining the discretisation at lambda = " +
+                        FormatValue(lambda));
+    };
+    if (!beyond && problem.Adapt(point.u, point.lambda)) {
+      ++summary.adaptations;
+      if (!carry(&point)) return refinement_failed(point.lambda);
     }
+    if (options.locate_events) {
+      // Events are located at the end point's discretisation; if an event itself needs a
+      // finer one (a fold or grazing orbit may be the hardest point of the segment), refine
+      // and locate again.
+      for (int pass = 0; pass < 3; ++pass) {
+        BranchPoint start_point = branch.points.back();
+        if (start_point.u.size() != problem.num_unknowns() && !carry(&start_point)) {
+          return refinement_failed(start_point.lambda);
+        }
+        const size_t first = branch.events.size();
+        const double s_end = start_point.tangent.dot(Stack(point.u, point.lambda) -
+                                                     Stack(start_point.u, start_point.lambda));
+        LocateEvents(problem, ws, options, start_point, point, s_end > 0.0 ? s_end : h_used,
+                     index, &branch.events);
+        bool refined = false;
+        for (size_t e = first; e < branch.events.size() && !refined; ++e) {
+          refined = problem.Adapt(branch.events[e].point.u, branch.events[e].point.lambda,
+                                  /*allow_coarsening=*/false);
+        }
+        if (!refined) break;
+        ++summary.adaptations;
+        branch.events.resize(first);
+        if (!carry(&point)) return refinement_failed(point.lambda);
+      }
+    }
+    y_new = Stack(point.u, point.lambda);
+    t_new = point.tangent;
     branch.points.push_back(point);
     y = y_new;
     t = t_new;

@@ -406,7 +406,7 @@ double HarmonicBalance::TruncationEstimate(const Vector& u, double* decay) const
   return estimate;
 }
 
-bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/) {
+bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/, bool allow_coarsening) {
   if (!options_.adaptive) return false;
   double rho = 1.0;
   const double estimate = TruncationEstimate(u, &rho);
@@ -418,7 +418,7 @@ bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/) {
     // Aim a decade below the tolerance, so the next points along the branch fit as well.
     const int margin = rho < 1.0 ? static_cast<int>(std::ceil(std::log(0.1) / std::log(rho))) : 2;
     target = std::max(harmonics_ + extra + margin, harmonics_ + std::max(2, harmonics_ / 4));
-  } else if (estimate < 1e-4 * tolerance && rho > 0.0 && rho < 1.0) {
+  } else if (allow_coarsening && estimate < 1e-4 * tolerance && rho > 0.0 && rho < 1.0) {
     // Shrink to where the estimate would be a tenth of the tolerance, with hysteresis.
     const int fewer = static_cast<int>(std::floor(std::log(0.1 * tolerance / estimate) / std::log(rho)));
     target = harmonics_ + fewer;

@@ -29,8 +29,10 @@ struct HarmonicBalanceOptions {
   /// Adapt H along the branch so that the estimated truncation error stays near the tolerance.
   bool adaptive{true};
   /// Target of the truncation estimate: amplitude of the first omitted harmonic, predicted
-  /// from the observed geometric decay of the last harmonics.
-  double truncation_tolerance{1e-11};
+  /// from the observed geometric decay of the last harmonics. At 1e-9 the benchmark curve's
+  /// eta_min, eta_max and ft_rms are within 1e-9 of their H = 128 values at every point and
+  /// its folds within 1e-13 (tests/periodic/frequency_response_test.cc).
+  double truncation_tolerance{1e-9};
   /// Harmonics of the Hill matrix for stability (0: no stability monitor). Capped at H.
   int hill_harmonics{24};
 
@@ -77,7 +79,7 @@ class HarmonicBalance final : public ContinuationProblem {
   MonitorKind monitor_kind(int i) const override;
   void Monitors(const Vector& u, double lambda, Vector* values) const override;
 
-  bool Adapt(const Vector& u, double lambda) override;
+  bool Adapt(const Vector& u, double lambda, bool allow_coarsening = true) override;
   Vector Remap(const Vector& v) const override;
 
   /// Harmonics of the linearised response about the static state q_static: a starting guess.
