@@ -17,7 +17,7 @@ struct ContinuationOptions {
   /// Newton stops when its estimated error (inf-norm of the remaining correction) is below.
   double newton_tolerance{1e-11};
   /// Newton iterations the step controller aims at: fewer grow the step, more shrink it.
-  int target_newton_iterations{4};
+  int target_newton_iterations{5};
   /// Radians between successive tangents (else the step halves). Larger steps risk jumping
   /// to a neighbouring branch; 0.6 holds on the benchmark curves with margin.
   double max_tangent_angle{0.6};
