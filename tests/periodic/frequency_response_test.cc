@@ -96,7 +96,21 @@ TEST(FrequencyResponse, DefaultAccuracyHoldsAtEveryPoint) {
     EXPECT_NEAR(p.orbit.eta_max, s.eta_max, 1e-8) << p.omega;
     EXPECT_NEAR(p.orbit.ft_rms, s.ft_rms, 1e-8) << p.omega;
   }
+  // The folds' states too, against folds located at fixed H = 64 (converged: the same
+  // digits to 1e-11 at H = 32).
   ASSERT_EQ(r.folds.size(), 2u);
+  FrequencyResponseOptions converged = options;
+  converged.harmonic_balance.harmonics = 64;
+  converged.harmonic_balance.min_harmonics = 64;
+  converged.harmonic_balance.adaptive = false;
+  const FrequencyResponse c = HertzFrequencyResponse(0.013, 0.005, converged);
+  ASSERT_EQ(c.folds.size(), 2u);
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_NEAR(r.folds[f].omega, c.folds[f].omega, 1e-9);
+    EXPECT_NEAR(r.folds[f].orbit.eta_min, c.folds[f].orbit.eta_min, 1e-8);
+    EXPECT_NEAR(r.folds[f].orbit.eta_max, c.folds[f].orbit.eta_max, 1e-8);
+    EXPECT_NEAR(r.folds[f].orbit.ft_rms, c.folds[f].orbit.ft_rms, 1e-8);
+  }
 }
 
 TEST(FrequencyResponse, JumpLabelsStabilityAndInvariantAlongTheBenchmarkCurve) {

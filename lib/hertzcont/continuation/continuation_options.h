@@ -30,9 +30,10 @@ struct ContinuationOptions {
   int stop_after_folds{0};
   /// Events are bisected along the branch until the arclength bracket is below this...
   double event_tolerance{1e-9};
-  /// ...or, for folds, until the tangent's lambda component is below this (the fold's lambda
-  /// error is then of order its square over the branch curvature).
-  double fold_tangent_tolerance{1e-10};
+  /// ...or, for folds, until the tangent's lambda component is below this. The fold's lambda
+  /// error is then of order its square over lambda'' (tiny), but the arclength error, and so
+  /// the error of the fold's state, is of order it over lambda'', which can be 1e-2.
+  double fold_tangent_tolerance{1e-12};
 
   bool IsValid(std::string* why) const;
 };

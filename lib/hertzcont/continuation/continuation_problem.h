@@ -10,6 +10,10 @@ namespace hertzcont {
 /// Kind of a scalar test function whose sign changes mark events along a branch.
 enum class MonitorKind { kGrazing, kStability, kOther };
 
+/// What an adapted point is for: a branch point may be coarsened; an event point (a fold, a
+/// grazing orbit) is only ever refined, being located on its segment's discretisation.
+enum class AdaptPurpose { kBranchPoint, kEventPoint };
+
 class ContinuationProblem {
  public:
   virtual ~ContinuationProblem() = default;
@@ -28,9 +32,10 @@ class ContinuationProblem {
   }
 
   /// Called on each accepted point and each located event: may refine the discretisation
-  /// (and change n); coarsening only where allowed. Returns true when it changed it; Remap()
-  /// then carries vectors of the old size to the new one.
-  virtual bool Adapt(const Vector& /*u*/, double /*lambda*/, bool /*allow_coarsening*/ = true) {
+  /// (and change n). Returns true when it changed it; Remap() then carries vectors of the old
+  /// size to the new one.
+  virtual bool Adapt(const Vector& /*u*/, double /*lambda*/,
+                     AdaptPurpose /*purpose*/ = AdaptPurpose::kBranchPoint) {
     return false;
   }
   virtual Vector Remap(const Vector& v) const { return v; }

@@ -162,10 +162,24 @@ struct Segment {
   Workspace& ws;
   const ContinuationOptions& options;
   Vector ya, ta;
+  // The far end, when known: the predictor is then the cubic Hermite interpolant through
+  // both ends (points and tangents), much closer to the branch than the tangent line, so
+  // each corrector in event location needs fewer iterations. Its offset along ta is a
+  // monotone reparametrisation of s that keeps both ends.
+  const Vector* yb = nullptr;
+  const Vector* tb = nullptr;
+  double s_end = 0.0;
+
+  Vector Predictor(double s) const {
+    if (yb == nullptr || s_end <= 0.0) return ya + s * ta;
+    const double x = s / s_end, x2 = x * x, x3 = x2 * x;
+    return (2 * x3 - 3 * x2 + 1) * ya + (x3 - 2 * x2 + x) * s_end * ta +
+           (-2 * x3 + 3 * x2) * (*yb) + (x3 - x2) * s_end * (*tb);
+  }
 
   bool At(double s, Vector* y, Vector* t) const {
     int iterations = 0;
-    const Vector pred = ya + s * ta;
+    const Vector pred = Predictor(s);
     if (!Correct(problem, ws, ta, pred, options, y, &iterations)) return false;
     return t == nullptr || TangentFromLastFactorisation(ws, t);
   }
@@ -230,7 +244,8 @@ EventType TypeOf(MonitorKind kind) {
 void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
                   const ContinuationOptions& options, const BranchPoint& a, const BranchPoint& b,
                   double h, int index, std::vector<Event>* events) {
-  const Segment segment{problem, ws, options, Stack(a.u, a.lambda), a.tangent};
+  const Vector yb = Stack(b.u, b.lambda);
+  const Segment segment{problem, ws, options, Stack(a.u, a.lambda), a.tangent, &yb, &b.tangent, h};
   const int n = static_cast<int>(a.u.size());
   std::vector<std::pair<int, std::pair<double, double>>> changes;  // (monitor or -1, values)
   if (a.tangent[n] * b.tangent[n] < 0.0) changes.push_back({-1, {a.tangent[n], b.tangent[n]}});
@@ -468,7 +483,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
         bool refined = false;
         for (size_t e = first; e < branch.events.size() && !refined; ++e) {
           refined = problem.Adapt(branch.events[e].point.u, branch.events[e].point.lambda,
-                                  /*allow_coarsening=*/false);
+                                  AdaptPurpose::kEventPoint);
         }
         if (!refined) break;
         ++summary.adaptations;

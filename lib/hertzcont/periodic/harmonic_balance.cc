@@ -100,6 +100,23 @@ double HarmonicBalance::OmegaAt(double lambda) const {
   return parameter_ == Parameter::kOmega ? lambda : load_.omega;
 }
 
+void HarmonicBalance::SamplePositions(const Vector& u) const {
+  Work& w = *work_;
+  RealFft& fft = *ffts_.at(samples_);
+  auto spectrum = fft.spectrum();
+  auto real = fft.real();
+  for (int d = 0; d < n_; ++d) {
+    const double* c = u.data() + d * w.m;
+    std::fill(spectrum.begin(), spectrum.end(), std::complex<double>(0.0, 0.0));
+    spectrum[0] = c[0];
+    for (int k = 1; k <= harmonics_; ++k) {
+      spectrum[static_cast<size_t>(k)] = std::complex<double>(0.5 * c[A(k)], -0.5 * c[B(k)]);
+    }
+    fft.Backward();
+    for (int j = 0; j < samples_; ++j) w.q(d, j) = real[static_cast<size_t>(j)];
+  }
+}
+
 void HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians) const {
   Work& w = *work_;
   RealFft& fft = *ffts_.at(samples_);
@@ -314,7 +331,7 @@ MonitorKind HarmonicBalance::monitor_kind(int i) const {
 void HarmonicBalance::Monitors(const Vector& u, double lambda, Vector* values) const {
   values->resize(num_monitors());
   int next = 0;
-  if (model_.num_contacts() > 0) (*values)[next++] = Summarize(u, lambda).min_gap;
+  if (model_.num_contacts() > 0) (*values)[next++] = MinGap(u);
   if (options_.hill_harmonics > 0) {
     const auto exponents = FloquetExponents(u, lambda);
     (*values)[next++] = exponents.empty() ? NAN : exponents.front().real();
@@ -345,44 +362,51 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   for (int j = 0; j < samples_; ++j) variance += (w.f(0, j) - mean) * (w.f(0, j) - mean);
   s.mean_load = mean;
   s.ft_rms = std::sqrt(variance / samples_);
-  s.min_gap = INFINITY;
-  if (model_.num_contacts() > 0) {
-    Vector gap;
-    Matrix gradient;
-    for (int i = 0; i < model_.num_contacts(); ++i) {
-      int best = 0;
-      double best_gap = INFINITY;
-      for (int j = 0; j < samples_; ++j) {
-        w.qj = w.q.col(j);  // into the work vector: no temporary per sample
-        model_.Gaps(w.qj, &gap, nullptr);
-        if (gap[i] < best_gap) {
-          best_gap = gap[i];
-          best = j;
-        }
-      }
-      // Newton on d gap / d phi = grad(gap) . q'(phi) = 0 along the series.
-      double phi = best * spacing;
-      Vector q(n_), dq(n_), d2q(n_);
-      for (int iteration = 0; iteration < 20; ++iteration) {
-        for (int d = 0; d < n_; ++d) {
-          q[d] = SeriesValue(u, d, phi);
-          dq[d] = SeriesValue(u, d, phi, 1);
-          d2q[d] = SeriesValue(u, d, phi, 2);
-        }
-        model_.Gaps(q, &gap, &gradient);
-        const double d1 = gradient.row(i).dot(dq), d2 = gradient.row(i).dot(d2q);
-        if (d2 <= 0.0) break;
-        const double step = d1 / d2;
-        phi -= step;
-        if (std::abs(phi - best * spacing) > 1.5 * spacing || std::abs(step) < 1e-15) break;
-      }
-      for (int d = 0; d < n_; ++d) q[d] = SeriesValue(u, d, phi);
-      model_.Gaps(q, &gap, nullptr);
-      s.min_gap = std::min({s.min_gap, gap[i], best_gap});
-    }
-  }
+  s.min_gap = MinGap(u);
   s.truncation_estimate = TruncationEstimate(u);
   return s;
+}
+
+double HarmonicBalance::MinGap(const Vector& u) const {
+  if (model_.num_contacts() == 0) return INFINITY;
+  SamplePositions(u);
+  Work& w = *work_;
+  const double spacing = 2.0 * std::numbers::pi / samples_;
+  double min_gap = INFINITY;
+  Vector gap;
+  Matrix gradient;
+  for (int i = 0; i < model_.num_contacts(); ++i) {
+    int best = 0;
+    double best_gap = INFINITY;
+    for (int j = 0; j < samples_; ++j) {
+      w.qj = w.q.col(j);  // into the work vector: no temporary per sample
+      model_.Gaps(w.qj, &gap, nullptr);
+      if (gap[i] < best_gap) {
+        best_gap = gap[i];
+        best = j;
+      }
+    }
+    // Newton on d gap / d phi = grad(gap) . q'(phi) = 0 along the series.
+    double phi = best * spacing;
+    Vector q(n_), dq(n_), d2q(n_);
+    for (int iteration = 0; iteration < 20; ++iteration) {
+      for (int d = 0; d < n_; ++d) {
+        q[d] = SeriesValue(u, d, phi);
+        dq[d] = SeriesValue(u, d, phi, 1);
+        d2q[d] = SeriesValue(u, d, phi, 2);
+      }
+      model_.Gaps(q, &gap, &gradient);
+      const double d1 = gradient.row(i).dot(dq), d2 = gradient.row(i).dot(d2q);
+      if (d2 <= 0.0) break;
+      const double step = d1 / d2;
+      phi -= step;
+      if (std::abs(phi - best * spacing) > 1.5 * spacing || std::abs(step) < 1e-15) break;
+    }
+    for (int d = 0; d < n_; ++d) q[d] = SeriesValue(u, d, phi);
+    model_.Gaps(q, &gap, nullptr);
+    min_gap = std::min({min_gap, gap[i], best_gap});
+  }
+  return min_gap;
 }
 
 double HarmonicBalance::TruncationEstimate(const Vector& u, double* decay) const {
@@ -406,10 +430,13 @@ double HarmonicBalance::TruncationEstimate(const Vector& u, double* decay) const
   return estimate;
 }
 
-bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/, bool allow_coarsening) {
+bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/, AdaptPurpose purpose) {
   if (!options_.adaptive) return false;
   double rho = 1.0;
   const double estimate = TruncationEstimate(u, &rho);
+  // An event point is refined like a branch point but never coarsened (it may be the hardest
+  // orbit of its segment, and it is located on the segment's discretisation).
+  const bool event = purpose == AdaptPurpose::kEventPoint;
   const double tolerance = options_.truncation_tolerance;
   int target = harmonics_;
   if (estimate > tolerance) {
@@ -418,7 +445,7 @@ bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/, bool allow_coars
     // Aim a decade below the tolerance, so the next points along the branch fit as well.
     const int margin = rho < 1.0 ? static_cast<int>(std::ceil(std::log(0.1) / std::log(rho))) : 2;
     target = std::max(harmonics_ + extra + margin, harmonics_ + std::max(2, harmonics_ / 4));
-  } else if (allow_coarsening && estimate < 1e-4 * tolerance && rho > 0.0 && rho < 1.0) {
+  } else if (!event && estimate < 1e-4 * tolerance && rho > 0.0 && rho < 1.0) {
     // Shrink to where the estimate would be a tenth of the tolerance, with hysteresis.
     const int fewer = static_cast<int>(std::floor(std::log(0.1 * tolerance / estimate) / std::log(rho)));
     target = harmonics_ + fewer;

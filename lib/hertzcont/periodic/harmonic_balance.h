@@ -79,7 +79,9 @@ class HarmonicBalance final : public ContinuationProblem {
   MonitorKind monitor_kind(int i) const override;
   void Monitors(const Vector& u, double lambda, Vector* values) const override;
 
-  bool Adapt(const Vector& u, double lambda, bool allow_coarsening = true) override;
+  /// Event points are refined like branch points but never coarsened.
+  bool Adapt(const Vector& u, double lambda,
+             AdaptPurpose purpose = AdaptPurpose::kBranchPoint) override;
   Vector Remap(const Vector& v) const override;
 
   /// Harmonics of the linearised response about the static state q_static: a starting guess.
@@ -100,7 +102,11 @@ class HarmonicBalance final : public ContinuationProblem {
   struct Work;
   // Fills the q, q' and force samples, and the force Jacobians' samples when asked.
   void Sample(const Vector& u, double omega, bool with_jacobians) const;
+  // Fills the q samples only.
+  void SamplePositions(const Vector& u) const;
   double Refine(const Vector& u, int dof, double phi, int direction) const;
+  // Smallest gap over the orbit, located on the series (needs positions only).
+  double MinGap(const Vector& u) const;
 
   const Oscillator& model_;
   HarmonicLoad load_;
