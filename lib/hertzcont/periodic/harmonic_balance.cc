@@ -32,7 +32,7 @@ struct HarmonicBalance::Work {
   Matrix dq, dv;
   Matrix block, velocity_block;  // m x m scratch for one (d, l) block
   Matrix velocity_jacobian;      // n m x n m: T(df/dv) blocks without D (for Hill's method)
-  std::vector<std::complex<double>> bins;
+  std::vector<double> re, im;  // tabulated spectrum of one Jacobian block, indices -2H..2H
 
   void Resize(int dofs, int harmonics, int n_samples) {
     n = dofs;
@@ -51,7 +51,8 @@ struct HarmonicBalance::Work {
     block.resize(m, m);
     velocity_block.resize(m, m);
     velocity_jacobian.resize(n * m, n * m);
-    bins.resize(static_cast<size_t>(samples / 2 + 1));
+    re.resize(static_cast<size_t>(4 * harmonics + 1));
+    im.resize(static_cast<size_t>(4 * harmonics + 1));
   }
 };
 
@@ -227,35 +228,39 @@ bool HarmonicBalance::Evaluate(const Vector& u, double lambda, Vector* residual,
   if (jacobian_u != nullptr) {
     jacobian_u->setZero(size, size);
     const int n_samples = samples_;
-    // Bin m of the (normalised) spectrum for any integer m: periodic in N, Hermitian.
-    const auto bin = [&](int index) {
-      int mm = index % n_samples;
-      if (mm < 0) mm += n_samples;
-      return mm <= n_samples / 2 ? w.bins[static_cast<size_t>(mm)]
-                                 : std::conj(w.bins[static_cast<size_t>(n_samples - mm)]);
-    };
     // The discrete Galerkin projection of s(phi) x(phi) is linear in x with a Toeplitz-plus-
     // Hankel matrix in the spectrum of s: exact derivative of the AFT residual, aliasing
-    // included (docs/theory.md).
+    // included (docs/theory.md). The spectrum is tabulated for indices -2H..2H first
+    // (periodic in N, Hermitian), so the O(H^2) fill does no index arithmetic.
+    const int span = 2 * harmonics_;
     const auto fill_block = [&](const Matrix& samples_of_s, int row, Matrix* t) {
       for (int j = 0; j < n_samples; ++j) real[static_cast<size_t>(j)] = samples_of_s(row, j);
       fft.Forward();
-      for (int i = 0; i <= n_samples / 2; ++i) w.bins[static_cast<size_t>(i)] = spectrum[static_cast<size_t>(i)] * inv_n;
+      for (int index = -span; index <= span; ++index) {
+        int mm = index % n_samples;
+        if (mm < 0) mm += n_samples;
+        const std::complex<double> value =
+            mm <= n_samples / 2 ? spectrum[static_cast<size_t>(mm)]
+                                : std::conj(spectrum[static_cast<size_t>(n_samples - mm)]);
+        w.re[static_cast<size_t>(index + span)] = value.real() * inv_n;
+        w.im[static_cast<size_t>(index + span)] = value.imag() * inv_n;
+      }
+      const double* re = w.re.data() + span;  // re[m] = Re S_m, m in [-2H, 2H]
+      const double* im = w.im.data() + span;
       Matrix& tb = *t;
-      tb(0, 0) = bin(0).real();
+      tb(0, 0) = re[0];
       for (int l = 1; l <= harmonics_; ++l) {
-        tb(0, A(l)) = bin(l).real();
-        tb(0, B(l)) = -bin(l).imag();
+        tb(0, A(l)) = re[l];
+        tb(0, B(l)) = -im[l];
       }
       for (int k = 1; k <= harmonics_; ++k) {
-        tb(A(k), 0) = 2.0 * bin(k).real();
-        tb(B(k), 0) = -2.0 * bin(k).imag();
+        tb(A(k), 0) = 2.0 * re[k];
+        tb(B(k), 0) = -2.0 * im[k];
         for (int l = 1; l <= harmonics_; ++l) {
-          const std::complex<double> diff = bin(k - l), sum = bin(k + l), rdiff = bin(l - k);
-          tb(A(k), A(l)) = diff.real() + sum.real();
-          tb(A(k), B(l)) = -sum.imag() - rdiff.imag();
-          tb(B(k), A(l)) = -sum.imag() - diff.imag();
-          tb(B(k), B(l)) = diff.real() - sum.real();
+          tb(A(k), A(l)) = re[k - l] + re[k + l];
+          tb(A(k), B(l)) = -im[k + l] - im[l - k];
+          tb(B(k), A(l)) = -im[k + l] - im[k - l];
+          tb(B(k), B(l)) = re[k - l] - re[k + l];
         }
       }
     };
