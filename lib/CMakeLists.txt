@@ -15,6 +15,7 @@ add_library(hertzcont
   hertzcont/fourier/real_fft.cc
   hertzcont/periodic/harmonic_balance.cc
   hertzcont/periodic/frequency_response.cc
+  hertzcont/periodic/shooting.cc
   hertzcont/io/frequency_response_io.cc
   hertzcont/sweep/stepped_sine_sweep.cc
 )

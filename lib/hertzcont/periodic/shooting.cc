@@ -1,0 +1,268 @@
+#include "hertzcont/periodic/shooting.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "hertzcont/core/check.h"
+#include "hertzcont/ode/detail/cvode_handle.h"
+
+namespace hertzcont {
+namespace {
+
+// One contact phase with its sensitivities: y = (x, Phi, psi), x = (q, v),
+//   x' = F(x, t),  Phi' = A Phi,  psi' = A psi + dF/dlambda,  A = dF/dx,
+// with the contact state held fixed (the segment ends are the known switch times).
+struct Segment {
+  const Oscillator& model;
+  const HarmonicLoad& load;  // at the current lambda
+  const Vector& unit_amplitude;
+  bool omega_parameter;
+  ContactState state;
+  const Matrix& mass_inverse;
+  int n;
+  Vector q, v, f, g;
+  Matrix dq, dv, a;
+
+  static int Rhs(sunrealtype t, N_Vector y_vec, N_Vector ydot, void* data) {
+    auto* self = static_cast<Segment*>(data);
+    const int n = self->n, n2 = 2 * n;
+    const double* y = N_VGetArrayPointer(y_vec);
+    double* out = N_VGetArrayPointer(ydot);
+    try {
+      for (int i = 0; i < n; ++i) {
+        self->q[i] = y[i];
+        self->v[i] = y[n + i];
+      }
+      self->model.Force(self->q, self->v, self->state, &self->f, &self->dq, &self->dv);
+      const double w = self->load.omega;
+      self->g = self->load.mean + std::cos(w * t) * self->load.amplitude;
+      const Vector acceleration = self->mass_inverse * (self->g - self->f);
+      self->a.setZero();
+      self->a.topRightCorner(n, n).setIdentity();
+      self->a.bottomLeftCorner(n, n) = -self->mass_inverse * self->dq;
+      self->a.bottomRightCorner(n, n) = -self->mass_inverse * self->dv;
+      for (int i = 0; i < n; ++i) {
+        out[i] = self->v[i];
+        out[n + i] = acceleration[i];
+      }
+      const Eigen::Map<const Matrix> phi(y + n2, n2, n2);
+      Eigen::Map<Matrix>(out + n2, n2, n2).noalias() = self->a * phi;
+      const Eigen::Map<const Vector> psi(y + n2 + n2 * n2, n2);
+      Eigen::Map<Vector> psi_dot(out + n2 + n2 * n2, n2);
+      psi_dot.noalias() = self->a * psi;
+      // d/dlambda of the load: -t sin(omega t) b for omega, cos(omega t) b for the scale.
+      const double factor = self->omega_parameter ? -t * std::sin(w * t) : std::cos(w * t);
+      const Vector dg = self->mass_inverse * (factor * (self->omega_parameter ? self->load.amplitude
+                                                                             : self->unit_amplitude));
+      for (int i = 0; i < n; ++i) psi_dot[n + i] += dg[i];
+      return 0;
+    } catch (...) {
+      return -1;
+    }
+  }
+};
+
+}  // namespace
+
+bool ShootingOptions::IsValid(std::string* why) const {
+  std::string sub;
+  if (!integrator.IsValid(&sub)) {
+    if (why != nullptr) *why = "integrator." + sub;
+    return false;
+  }
+  return true;
+}
+
+Shooting::Shooting(const Oscillator& model, const HarmonicLoad& load,
+                   const ShootingOptions& options, Parameter parameter)
+    : model_(model), load_(load), options_(options), parameter_(parameter), n_(model.num_dofs()) {
+  RequireValid(options, "ShootingOptions");
+  RequireArgument(load.mean.size() == n_ && load.amplitude.size() == n_,
+                  "Shooting: the load does not match the model's degrees of freedom");
+  RequireArgument(parameter != Parameter::kForcingScale || load.omega > 0.0,
+                  "Shooting: omega = " + FormatValue(load.omega) + " must be > 0");
+  mass_inverse_ = Eigen::LLT<Matrix>(model.MassMatrix()).solve(Matrix::Identity(n_, n_));
+}
+
+double Shooting::OmegaAt(double lambda) const {
+  return parameter_ == Parameter::kOmega ? lambda : load_.omega;
+}
+
+HarmonicLoad Shooting::LoadAt(double lambda) const {
+  HarmonicLoad load = load_;
+  if (parameter_ == Parameter::kOmega) {
+    load.omega = lambda;
+  } else {
+    load.amplitude = lambda * load_.amplitude;
+  }
+  return load;
+}
+
+ShootingFlow Shooting::Flow(const Vector& u, double lambda) const {
+  ShootingFlow flow;
+  const int n = n_, n2 = 2 * n;
+  const double omega = OmegaAt(lambda);
+  if (!(omega > 0.0) || u.size() != n2) {
+    flow.message = "bad state or omega";
+    return flow;
+  }
+  const double period = 2.0 * std::numbers::pi / omega;
+  const HarmonicLoad load = LoadAt(lambda);
+  const bool omega_parameter = parameter_ == Parameter::kOmega;
+
+  // The trajectory and its switches, by the tested switching integrator.
+  TimeIntegrator integrator(model_, load, options_.integrator);
+  integrator.Reset(0.0, u.head(n), u.tail(n));
+  if (integrator.Advance(period, &flow.switches) == AdvanceStatus::kFailed) {
+    flow.message = integrator.message();
+    return flow;
+  }
+  flow.end.resize(n2);
+  flow.end << integrator.state().q, integrator.state().v;
+
+  // x' = F(x, t; s) at a state, for the saltation matrices and dT/dlambda.
+  const auto field = [&](const Vector& x, double t, ContactState s) {
+    Vector f;
+    model_.Force(x.head(n), x.tail(n), s, &f, nullptr, nullptr);
+    Vector out(n2);
+    out << x.tail(n), mass_inverse_ * (load.At(t) - f);
+    return out;
+  };
+
+  Matrix phi = Matrix::Identity(n2, n2);
+  Vector psi = Vector::Zero(n2);
+  double t = 0.0;
+  Vector x = u;
+  ContactState state = model_.StateAt(u.head(n), u.tail(n));
+  const Vector unit_amplitude = load_.amplitude;
+
+  const auto propagate = [&](double t_end) {
+    if (t_end <= t) return true;
+    const double s = t_end - t;
+    if (model_.num_contacts() > 0 && model_.IsForceFree(state)) {
+      // Free flight in closed form (docs/theory.md §5): Phi = [[I, s I], [0, I]], and the
+      // load's lambda-derivative integrated twice.
+      Matrix seg = Matrix::Identity(n2, n2);
+      seg.topRightCorner(n, n) = s * Matrix::Identity(n, n);
+      Vector dpsi = Vector::Zero(n2);
+      const double w = omega, t0 = t, t1 = t_end;
+      double dp, dvel;
+      if (omega_parameter) {
+        const double c0 = std::cos(w * t0), c1 = std::cos(w * t1), s0 = std::sin(w * t0), s1 = std::sin(w * t1);
+        dp = -2.0 * (c0 - c1) / (w * w * w) + (-t0 * s0 + t1 * s1) / (w * w) - s * t0 * c0 / w +
+             s * s0 / (w * w);
+        dvel = -(s1 - s0) / (w * w) + (t1 * c1 - t0 * c0) / w;
+        dpsi.head(n) = mass_inverse_ * (dp * load.amplitude);
+        dpsi.tail(n) = mass_inverse_ * (dvel * load.amplitude);
+      } else {
+        const double c0 = std::cos(w * t0), c1 = std::cos(w * t1), s0 = std::sin(w * t0), s1 = std::sin(w * t1);
+        dp = (c0 - c1) / (w * w) - s * s0 / w;
+        dvel = (s1 - s0) / w;
+        dpsi.head(n) = mass_inverse_ * (dp * unit_amplitude);
+        dpsi.tail(n) = mass_inverse_ * (dvel * unit_amplitude);
+      }
+      phi = seg * phi;
+      psi = seg * psi + dpsi;
+      return true;
+    }
+    Segment segment{model_, load, unit_amplitude, omega_parameter, state, mass_inverse_, n,
+                    Vector(n), Vector(n), Vector(n), Vector(n), Matrix(n, n), Matrix(n, n),
+                    Matrix(n2, n2)};
+    const int size = n2 + n2 * n2 + n2;
+    detail::CvodeHandle cvode(size, options_.integrator.method);
+    double* y = cvode.data();
+    for (int i = 0; i < n2; ++i) y[i] = x[i];
+    Eigen::Map<Matrix>(y + n2, n2, n2).setIdentity();
+    Eigen::Map<Vector>(y + n2 + n2 * n2, n2).setZero();
+    void* mem = cvode.memory();
+    using detail::CvodeHandle;
+    CvodeHandle::Check(CVodeInit(mem, &Segment::Rhs, t, cvode.y()), "CVodeInit");
+    CvodeHandle::Check(CVodeSStolerances(mem, options_.integrator.relative_tolerance,
+                                         options_.integrator.absolute_tolerance),
+                       "CVodeSStolerances");
+    CvodeHandle::Check(CVodeSetUserData(mem, &segment), "CVodeSetUserData");
+    CvodeHandle::Check(CVodeSetLinearSolver(mem, cvode.solver(), cvode.matrix()), "CVodeSetLinearSolver");
+    CvodeHandle::Check(CVodeSetMaxNumSteps(mem, options_.integrator.max_steps), "CVodeSetMaxNumSteps");
+    CvodeHandle::Check(CVodeSetStopTime(mem, t_end), "CVodeSetStopTime");
+    sunrealtype reached = t;
+    if (CVode(mem, t_end, cvode.y(), &reached, CV_NORMAL) < 0) {
+      flow.message = cvode.message();
+      return false;
+    }
+    const Matrix seg = Eigen::Map<const Matrix>(y + n2, n2, n2);
+    const Vector dpsi = Eigen::Map<const Vector>(y + n2 + n2 * n2, n2);
+    phi = seg * phi;
+    psi = seg * psi + dpsi;
+    return true;
+  };
+
+  for (const SwitchEvent& e : flow.switches) {
+    if (!propagate(e.tau)) return flow;
+    t = e.tau;
+    x.resize(n2);
+    x << e.q, e.v;
+    // Saltation: S = I + (f+ - f-) grad(h)^T / (grad(h) . f-), h the switching gap.
+    Vector gap;
+    Matrix gradient;
+    model_.Gaps(e.q, &gap, &gradient);
+    const ContactState after = state ^ (ContactState{1} << e.contact);
+    const Vector before_field = field(x, t, state);
+    const Vector after_field = field(x, t, after);
+    Vector grad_h = Vector::Zero(n2);
+    grad_h.head(n) = gradient.row(e.contact).transpose();
+    const double rate = grad_h.dot(before_field);
+    if (std::abs(rate) < 1e-12) {
+      flow.message = "a grazing switch at tau = " + FormatValue(t) + ": the period map is not differentiable there";
+      return flow;
+    }
+    const Matrix saltation =
+        Matrix::Identity(n2, n2) + (after_field - before_field) * grad_h.transpose() / rate;
+    phi = saltation * phi;
+    psi = saltation * psi;
+    state = after;
+  }
+  if (!propagate(period)) return flow;
+  flow.monodromy = phi;
+  flow.parameter_sensitivity = psi;
+  if (omega_parameter) {
+    // The period itself depends on omega: dT/domega = -2 pi / omega^2.
+    flow.parameter_sensitivity +=
+        field(flow.end, period, integrator.state().contacts) * (-2.0 * std::numbers::pi / (omega * omega));
+  }
+  flow.ok = true;
+  return flow;
+}
+
+bool Shooting::Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
+                        Vector* jacobian_lambda) const {
+  const ShootingFlow flow = Flow(u, lambda);
+  if (!flow.ok) return false;
+  if (residual != nullptr) *residual = flow.end - u;
+  if (jacobian_u != nullptr) *jacobian_u = flow.monodromy - Matrix::Identity(2 * n_, 2 * n_);
+  if (jacobian_lambda != nullptr) *jacobian_lambda = flow.parameter_sensitivity;
+  return true;
+}
+
+std::vector<std::complex<double>> Shooting::FloquetMultipliers(const Vector& u,
+                                                               double lambda) const {
+  const ShootingFlow flow = Flow(u, lambda);
+  if (!flow.ok) return {};
+  const Eigen::EigenSolver<Matrix> eigen(flow.monodromy, false);
+  std::vector<std::complex<double>> m(eigen.eigenvalues().data(),
+                                      eigen.eigenvalues().data() + 2 * n_);
+  std::sort(m.begin(), m.end(), [](const auto& a, const auto& b) { return std::abs(a) > std::abs(b); });
+  return m;
+}
+
+void Shooting::Monitors(const Vector& u, double lambda, Vector* values) const {
+  values->resize(num_monitors());
+  if (options_.stability_monitor) {
+    const auto m = FloquetMultipliers(u, lambda);
+    (*values)[0] = m.empty() ? NAN : std::abs(m.front()) - 1.0;
+  }
+}
+
+}  // namespace hertzcont

@@ -1,0 +1,169 @@
+#include "hertzcont/periodic/shooting.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "hertzcont/continuation/continue.h"
+#include "hertzcont/fourier/harmonic_analyzer.h"
+#include "hertzcont/model/hertz_contact.h"
+#include "hertzcont/ode/steady_state.h"
+#include "hertzcont/periodic/frequency_response.h"
+#include "hertzcont/periodic/harmonic_balance.h"
+
+namespace hertzcont {
+namespace {
+
+// Central differences of the residual against the analytic Jacobians. The flow is computed
+// at rtol 1e-13: its noise (event location, step selection) stays near 1e-12, so with
+// h = 1e-4 the rounding part is ~1e-8 and the truncation part h^2 |R'''| ~ 1e-7.
+void ExpectJacobiansMatch(const Shooting& shooting, const Vector& u, double lambda,
+                          double tolerance) {
+  Vector r, jl;
+  Matrix j;
+  ASSERT_TRUE(shooting.Evaluate(u, lambda, &r, &j, &jl));
+  const double h = 1e-4;
+  for (int i = 0; i < u.size(); ++i) {
+    Vector up = u, um = u, rp, rm;
+    up[i] += h;
+    um[i] -= h;
+    ASSERT_TRUE(shooting.Evaluate(up, lambda, &rp, nullptr, nullptr));
+    ASSERT_TRUE(shooting.Evaluate(um, lambda, &rm, nullptr, nullptr));
+    EXPECT_LT(((rp - rm) / (2 * h) - j.col(i)).lpNorm<Eigen::Infinity>(), tolerance) << "column " << i;
+  }
+  Vector rp, rm;
+  ASSERT_TRUE(shooting.Evaluate(u, lambda + h, &rp, nullptr, nullptr));
+  ASSERT_TRUE(shooting.Evaluate(u, lambda - h, &rm, nullptr, nullptr));
+  EXPECT_LT(((rp - rm) / (2 * h) - jl).lpNorm<Eigen::Infinity>(), tolerance);
+}
+
+ShootingOptions Tight() {
+  ShootingOptions o;
+  o.integrator.relative_tolerance = 1e-13;
+  o.integrator.absolute_tolerance = 1e-15;
+  return o;
+}
+
+TEST(ShootingOptions, DefaultsAreValid) {
+  std::string why;
+  EXPECT_TRUE(ShootingOptions{}.IsValid(&why)) << why;
+}
+
+TEST(Shooting, SmoothJacobiansMatchFiniteDifferences) {
+  const HertzContact model(0.005);
+  Vector u(2);
+  u << 0.2, 0.1;
+  ExpectJacobiansMatch(Shooting(model, HertzContact::Load(0.013, 0.97), Tight()), u, 0.97, 1e-6);
+  ExpectJacobiansMatch(Shooting(model, HertzContact::Load(1.0, 0.97), Tight(),
+                                Shooting::Parameter::kForcingScale),
+                       u, 0.013, 1e-6);
+}
+
+TEST(Shooting, SaltationCorrectedMonodromyMatchesFiniteDifferencesAcrossImpacts) {
+  // An impacting orbit (one flight per period, starting in flight): without the saltation
+  // matrices the monodromy is off by 2 zeta |eta'| terms, here O(0.1).
+  const HertzContact model(0.05);
+  const PeriodicResponse steady =
+      FindSteadyState(model, HertzContact::Load(0.5, 0.8), Vector::Zero(1), Vector::Zero(1));
+  ASSERT_TRUE(steady.summary.converged());
+  Vector u(2);
+  u << steady.start.q[0], steady.start.v[0];
+  const Shooting shooting(model, HertzContact::Load(0.5, 0.8), Tight());
+  ASSERT_EQ(shooting.Flow(u, 0.8).switches.size(), 2u);
+  ExpectJacobiansMatch(shooting, u, 0.8, 1e-6);
+  ExpectJacobiansMatch(Shooting(model, HertzContact::Load(1.0, 0.8), Tight(),
+                                Shooting::Parameter::kForcingScale),
+                       u, 0.5, 1e-6);
+}
+
+TEST(Shooting, ImpactingOrbitMatchesALongCvodeRun) {
+  // Newton on the period map from a rough guess against the steady state CVODE reaches by
+  // integrating hundreds of periods (tolerance 1e-10): they must agree to 1e-8.
+  const HertzContact model(0.05);
+  SteadyStateOptions steady_options;
+  steady_options.tolerance = 1e-10;
+  const PeriodicResponse steady = FindSteadyState(model, HertzContact::Load(0.5, 0.8),
+                                                  Vector::Zero(1), Vector::Zero(1), steady_options);
+  ASSERT_TRUE(steady.summary.converged());
+  const Shooting shooting(model, HertzContact::Load(0.5, 0.8));
+  Vector u(2);
+  u << steady.start.q[0] + 0.05, steady.start.v[0] - 0.05;
+  ASSERT_TRUE(SolveAtFixedLambda(shooting, 0.8, &u));
+  EXPECT_NEAR(u[0], steady.start.q[0], 1e-8);
+  EXPECT_NEAR(u[1], steady.start.v[0], 1e-8);
+  // Stable (CVODE settled on it): all multipliers inside the unit circle.
+  EXPECT_LT(std::abs(shooting.FloquetMultipliers(u, 0.8).front()), 1.0);
+}
+
+TEST(Shooting, FoldsAndMultipliersAgreeWithHarmonicBalance) {
+  // Smooth regime, the benchmark curve: the same continuation driver on the period map.
+  const double sigma = 0.013, zeta = 0.005;
+  const HertzContact model(zeta);
+  Shooting shooting(model, HertzContact::Load(sigma, 0.0));
+  ContinuationOptions continuation;
+  continuation.lambda_min = 0.9;
+  continuation.lambda_max = 1.02;
+  const Branch branch = Continue(shooting, Vector::Zero(2), 0.9, continuation);
+  ASSERT_TRUE(branch.summary.ok()) << branch.summary.BriefReport();
+  std::vector<double> folds;
+  for (const Event& e : branch.events) {
+    if (e.type == EventType::kFold) folds.push_back(e.point.lambda);
+  }
+  ASSERT_EQ(folds.size(), 2u);
+  std::sort(folds.begin(), folds.end());
+  FrequencyResponseOptions hb_options;
+  hb_options.stability = false;
+  const FrequencyResponse hb = HertzFrequencyResponse(sigma, zeta, hb_options);
+  ASSERT_EQ(hb.folds.size(), 2u);
+  // Measured 7e-11: shooting's accuracy is CVODE's (rtol 1e-11) amplified near the fold.
+  EXPECT_NEAR(folds[0], hb.folds[0].omega, 1e-8);
+  EXPECT_NEAR(folds[1], hb.folds[1].omega, 1e-8);
+  // Floquet multipliers at the branch points (all three branches) against Hill's method on
+  // the HB orbit at the same omega. HB starts from the shooting orbit's own harmonics (one
+  // period sampled by CVODE, analysed by FFTW) and is solved by Newton at that omega.
+  HarmonicBalanceOptions options;
+  options.harmonics = 24;
+  options.adaptive = false;
+  options.hill_harmonics = 24;
+  const HarmonicBalance harmonic(model, HertzContact::Load(sigma, 0.0), options);
+  const HarmonicAnalyzer analyzer(64);
+  int compared = 0;
+  for (size_t i = 0; i < branch.points.size(); i += 3) {
+    const BranchPoint& p = branch.points[i];
+    const double period = 2 * std::numbers::pi / p.lambda;
+    TimeIntegrator integrator(model, HertzContact::Load(sigma, p.lambda));
+    integrator.Reset(0.0, p.u.head(1), p.u.tail(1));
+    std::vector<double> samples(64);
+    for (int j = 0; j < 64; ++j) {
+      if (j > 0) integrator.Advance(j * period / 64);
+      samples[static_cast<size_t>(j)] = integrator.state().q[0];
+    }
+    const Harmonics h = analyzer.Analyze(samples, 24);
+    Vector u = Vector::Zero(harmonic.num_unknowns());
+    u[0] = h.mean;
+    for (int k = 1; k <= 24; ++k) {
+      u[2 * k - 1] = h.cosine[static_cast<size_t>(k - 1)];
+      u[2 * k] = h.sine[static_cast<size_t>(k - 1)];
+    }
+    ASSERT_TRUE(SolveAtFixedLambda(harmonic, p.lambda, &u)) << p.lambda;
+    const auto exponents = harmonic.FloquetExponents(u, p.lambda);
+    std::vector<std::complex<double>> hill{std::exp(exponents[0] * period),
+                                           std::exp(exponents[1] * period)};
+    std::sort(hill.begin(), hill.end(),
+              [](const auto& x, const auto& y) { return std::abs(x) > std::abs(y); });
+    const auto multipliers = shooting.FloquetMultipliers(p.u, p.lambda);
+    ASSERT_EQ(multipliers.size(), 2u);
+    // Shooting's monodromy is CVODE's (rtol 1e-11), Hill's is converged in 24 harmonics away
+    // from grazing (docs/validation.md: 6e-11 against CVODE): 1e-6 leaves a wide margin.
+    EXPECT_NEAR(std::abs(hill[0]), std::abs(multipliers[0]), 1e-6) << p.lambda;
+    EXPECT_NEAR((hill[0] + hill[1]).real(), (multipliers[0] + multipliers[1]).real(), 1e-6) << p.lambda;
+    // Liouville: the product of the multipliers is exp(-2 zeta T) in contact.
+    EXPECT_NEAR(std::abs(multipliers[0] * multipliers[1]), std::exp(-2 * zeta * period), 1e-9);
+    ++compared;
+  }
+  EXPECT_GE(compared, 5);
+}
+
+}  // namespace
+}  // namespace hertzcont
