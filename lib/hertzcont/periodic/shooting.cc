@@ -7,66 +7,9 @@
 #include <numbers>
 
 #include "hertzcont/core/check.h"
-#include "hertzcont/ode/detail/cvode_handle.h"
+#include "hertzcont/ode/variational.h"
 
 namespace hertzcont {
-namespace {
-
-// One contact phase with its sensitivities: y = (x, Phi, psi), x = (q, v),
-//   x' = F(x, t),  Phi' = A Phi,  psi' = A psi + dF/dlambda,  A = dF/dx,
-// with the contact state held fixed (the segment ends are the known switch times).
-struct Segment {
-  const Oscillator& model;
-  const HarmonicLoad& load;  // at the current lambda
-  const Vector& unit_amplitude;
-  bool omega_parameter;
-  ContactState state;
-  const Matrix& mass_inverse;
-  int n;
-  Vector q, v, f, g;
-  Matrix dq, dv, a;
-
-  static int Rhs(sunrealtype t, N_Vector y_vec, N_Vector ydot, void* data) {
-    auto* self = static_cast<Segment*>(data);
-    const int n = self->n, n2 = 2 * n;
-    const double* y = N_VGetArrayPointer(y_vec);
-    double* out = N_VGetArrayPointer(ydot);
-    try {
-      for (int i = 0; i < n; ++i) {
-        self->q[i] = y[i];
-        self->v[i] = y[n + i];
-      }
-      self->model.Force(self->q, self->v, self->state, &self->f, &self->dq, &self->dv);
-      const double w = self->load.omega;
-      self->g = self->load.mean + std::cos(w * t) * self->load.amplitude;
-      const Vector acceleration = self->mass_inverse * (self->g - self->f);
-      self->a.setZero();
-      self->a.topRightCorner(n, n).setIdentity();
-      self->a.bottomLeftCorner(n, n) = -self->mass_inverse * self->dq;
-      self->a.bottomRightCorner(n, n) = -self->mass_inverse * self->dv;
-      for (int i = 0; i < n; ++i) {
-        out[i] = self->v[i];
-        out[n + i] = acceleration[i];
-      }
-      const Eigen::Map<const Matrix> phi(y + n2, n2, n2);
-      Eigen::Map<Matrix>(out + n2, n2, n2).noalias() = self->a * phi;
-      const Eigen::Map<const Vector> psi(y + n2 + n2 * n2, n2);
-      Eigen::Map<Vector> psi_dot(out + n2 + n2 * n2, n2);
-      psi_dot.noalias() = self->a * psi;
-      // d/dlambda of the load: -t sin(omega t) b for omega, cos(omega t) b for the scale.
-      const double factor = self->omega_parameter ? -t * std::sin(w * t) : std::cos(w * t);
-      const Vector dg = self->mass_inverse * (factor * (self->omega_parameter ? self->load.amplitude
-                                                                             : self->unit_amplitude));
-      for (int i = 0; i < n; ++i) psi_dot[n + i] += dg[i];
-      return 0;
-    } catch (...) {
-      return -1;
-    }
-  }
-};
-
-}  // namespace
-
 bool ShootingOptions::IsValid(std::string* why) const {
   std::string sub;
   if (!integrator.IsValid(&sub)) {
@@ -168,34 +111,16 @@ ShootingFlow Shooting::Flow(const Vector& u, double lambda) const {
       psi = seg * psi + dpsi;
       return true;
     }
-    Segment segment{model_, load, unit_amplitude, omega_parameter, state, mass_inverse_, n,
-                    Vector(n), Vector(n), Vector(n), Vector(n), Matrix(n, n), Matrix(n, n),
-                    Matrix(n2, n2)};
-    const int size = n2 + n2 * n2 + n2;
-    detail::CvodeHandle cvode(size, options_.integrator.method);
-    double* y = cvode.data();
-    for (int i = 0; i < n2; ++i) y[i] = x[i];
-    Eigen::Map<Matrix>(y + n2, n2, n2).setIdentity();
-    Eigen::Map<Vector>(y + n2 + n2 * n2, n2).setZero();
-    void* mem = cvode.memory();
-    using detail::CvodeHandle;
-    CvodeHandle::Check(CVodeInit(mem, &Segment::Rhs, t, cvode.y()), "CVodeInit");
-    CvodeHandle::Check(CVodeSStolerances(mem, options_.integrator.relative_tolerance,
-                                         options_.integrator.absolute_tolerance),
-                       "CVodeSStolerances");
-    CvodeHandle::Check(CVodeSetUserData(mem, &segment), "CVodeSetUserData");
-    CvodeHandle::Check(CVodeSetLinearSolver(mem, cvode.solver(), cvode.matrix()), "CVodeSetLinearSolver");
-    CvodeHandle::Check(CVodeSetMaxNumSteps(mem, options_.integrator.max_steps), "CVodeSetMaxNumSteps");
-    CvodeHandle::Check(CVodeSetStopTime(mem, t_end), "CVodeSetStopTime");
-    sunrealtype reached = t;
-    if (CVode(mem, t_end, cvode.y(), &reached, CV_NORMAL) < 0) {
-      flow.message = cvode.message();
+    const VariationalResult contact = IntegrateVariational(
+        model_, load, state, x, t, t_end,
+        omega_parameter ? LoadParameter::kOmega : LoadParameter::kScale, unit_amplitude,
+        options_.integrator, /*stop_at_switch=*/false);
+    if (!contact.ok) {
+      flow.message = contact.message;
       return false;
     }
-    const Matrix seg = Eigen::Map<const Matrix>(y + n2, n2, n2);
-    const Vector dpsi = Eigen::Map<const Vector>(y + n2 + n2 * n2, n2);
-    phi = seg * phi;
-    psi = seg * psi + dpsi;
+    phi = contact.phi * phi;
+    psi = contact.phi * psi + contact.psi;
     return true;
   };
 

@@ -1,0 +1,125 @@
+#include "hertzcont/ode/variational.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "hertzcont/ode/detail/cvode_handle.h"
+
+namespace hertzcont {
+namespace {
+
+// y = (x, Phi, psi): x' = F(x, t), Phi' = A Phi, psi' = A psi + dF/dlambda, A = dF/dx.
+struct System {
+  const Oscillator& model;
+  const HarmonicLoad& load;
+  ContactState state;
+  LoadParameter parameter;
+  const Vector& unit_amplitude;
+  Matrix mass_inverse;
+  int n;
+  Vector q, v, f, g, acceleration, dg;
+  Matrix dq, dv, a;
+  Vector gap;
+
+  static int Rhs(sunrealtype t, N_Vector y_vec, N_Vector ydot, void* data) {
+    auto* self = static_cast<System*>(data);
+    const int n = self->n, n2 = 2 * n;
+    const double* y = N_VGetArrayPointer(y_vec);
+    double* out = N_VGetArrayPointer(ydot);
+    try {
+      for (int i = 0; i < n; ++i) {
+        self->q[i] = y[i];
+        self->v[i] = y[n + i];
+      }
+      self->model.Force(self->q, self->v, self->state, &self->f, &self->dq, &self->dv);
+      const double w = self->load.omega;
+      self->g = self->load.mean + std::cos(w * t) * self->load.amplitude;
+      self->acceleration.noalias() = self->mass_inverse * (self->g - self->f);
+      self->a.setZero();
+      self->a.topRightCorner(n, n).setIdentity();
+      self->a.bottomLeftCorner(n, n).noalias() = -self->mass_inverse * self->dq;
+      self->a.bottomRightCorner(n, n).noalias() = -self->mass_inverse * self->dv;
+      for (int i = 0; i < n; ++i) {
+        out[i] = self->v[i];
+        out[n + i] = self->acceleration[i];
+      }
+      const Eigen::Map<const Matrix> phi(y + n2, n2, n2);
+      Eigen::Map<Matrix>(out + n2, n2, n2).noalias() = self->a * phi;
+      const Eigen::Map<const Vector> psi(y + n2 + n2 * n2, n2);
+      Eigen::Map<Vector> psi_dot(out + n2 + n2 * n2, n2);
+      psi_dot.noalias() = self->a * psi;
+      if (self->parameter != LoadParameter::kNone) {
+        const bool omega = self->parameter == LoadParameter::kOmega;
+        self->dg = (omega ? -t * std::sin(w * t) : std::cos(w * t)) *
+                   (omega ? self->load.amplitude : self->unit_amplitude);
+        psi_dot.tail(n).noalias() += self->mass_inverse * self->dg;
+      }
+      return 0;
+    } catch (...) {
+      return -1;
+    }
+  }
+
+  static int Roots(sunrealtype, N_Vector y_vec, sunrealtype* out, void* data) {
+    auto* self = static_cast<System*>(data);
+    const double* y = N_VGetArrayPointer(y_vec);
+    for (int i = 0; i < self->n; ++i) self->q[i] = y[i];
+    self->model.Gaps(self->q, &self->gap, nullptr);
+    for (int i = 0; i < self->model.num_contacts(); ++i) out[i] = self->gap[i];
+    return 0;
+  }
+};
+
+}  // namespace
+
+VariationalResult IntegrateVariational(const Oscillator& model, const HarmonicLoad& load,
+                                       ContactState s, const Vector& x0, double t0, double t1,
+                                       LoadParameter parameter, const Vector& unit_amplitude,
+                                       const IntegratorOptions& options, bool stop_at_switch) {
+  const int n = model.num_dofs(), n2 = 2 * n;
+  System system{model, load, s, parameter, unit_amplitude,
+                Eigen::LLT<Matrix>(model.MassMatrix()).solve(Matrix::Identity(n, n)), n,
+                Vector(n), Vector(n), Vector(n), Vector(n), Vector(n), Vector(n),
+                Matrix(n, n), Matrix(n, n), Matrix(n2, n2), Vector()};
+  VariationalResult result;
+  result.t_end = t1;
+  const int size = n2 + n2 * n2 + n2;
+  detail::CvodeHandle cvode(size, options.method);
+  double* y = cvode.data();
+  Eigen::Map<Vector>(y, n2) = x0;
+  Eigen::Map<Matrix>(y + n2, n2, n2).setIdentity();
+  Eigen::Map<Vector>(y + n2 + n2 * n2, n2).setZero();
+  if (t1 > t0) {
+    using detail::CvodeHandle;
+    void* mem = cvode.memory();
+    CvodeHandle::Check(CVodeInit(mem, &System::Rhs, t0, cvode.y()), "CVodeInit");
+    CvodeHandle::Check(CVodeSStolerances(mem, options.relative_tolerance, options.absolute_tolerance),
+                       "CVodeSStolerances");
+    CvodeHandle::Check(CVodeSetUserData(mem, &system), "CVodeSetUserData");
+    // No Jacobian function: CVODE's difference quotients suffice for these small systems.
+    CvodeHandle::Check(CVodeSetLinearSolver(mem, cvode.solver(), cvode.matrix()),
+                       "CVodeSetLinearSolver");
+    CvodeHandle::Check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
+    CvodeHandle::Check(CVodeSetStopTime(mem, t1), "CVodeSetStopTime");
+    if (stop_at_switch && model.num_contacts() > 0) {
+      CvodeHandle::Check(CVodeRootInit(mem, model.num_contacts(), &System::Roots), "CVodeRootInit");
+    }
+    sunrealtype reached = t0;
+    const int flag = CVode(mem, t1, cvode.y(), &reached, CV_NORMAL);
+    if (flag < 0) {
+      result.message = cvode.message().empty() ? "CVode failed" : cvode.message();
+      return result;
+    }
+    if (flag == CV_ROOT_RETURN) {
+      result.stopped_at_switch = true;
+      result.t_end = reached;
+    }
+  }
+  result.ok = true;
+  result.x = Eigen::Map<const Vector>(y, n2);
+  result.phi = Eigen::Map<const Matrix>(y + n2, n2, n2);
+  result.psi = Eigen::Map<const Vector>(y + n2 + n2 * n2, n2);
+  return result;
+}
+
+}  // namespace hertzcont
