@@ -109,7 +109,35 @@ PeriodicResponse FindSteadyState(const Oscillator& model, const HarmonicLoad& lo
     return r;
   }
 
-  // Sample the next period uniformly.
+  PeriodicResponse analysed = AnalysePeriod(model, load, integrator.state(), options);
+  analysed.summary.periods = summary.periods;
+  analysed.summary.estimated_error = summary.estimated_error;
+  analysed.summary.contraction = summary.contraction;
+  analysed.summary.steps += integrator.num_steps();
+  analysed.summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  return analysed;
+}
+
+
+
+PeriodicResponse AnalysePeriod(const Oscillator& model, const HarmonicLoad& load,
+                               const OscillatorState& start, const SteadyStateOptions& options) {
+  RequireValid(options, "SteadyStateOptions");
+  RequireArgument(std::isfinite(load.omega) && load.omega > 0.0,
+                  "AnalysePeriod: omega = " + FormatValue(load.omega) + " must be > 0");
+  PeriodicResponse r;
+  r.omega = load.omega;
+  r.period = 2.0 * std::numbers::pi / load.omega;
+  SteadyStateSummary& summary = r.summary;
+  summary.message.clear();
+  TimeIntegrator integrator(model, load, options.integrator);
+  integrator.Reset(start.tau, start.q, start.v);
+  const auto finish = [&](SteadyStateTermination t) {
+    summary.termination = t;
+    summary.steps = integrator.num_steps();
+  };
+  // Sample the period uniformly.
   r.start = integrator.state();
   const int n = options.samples_per_period;
   r.tau.resize(static_cast<size_t>(n));

@@ -53,6 +53,12 @@ struct PeriodicResponse {
   SteadyStateSummary summary;
 };
 
+/// Analyses one period from a state on a periodic orbit (stable or not): uniform samples,
+/// harmonics, located extrema and the switches in the period. summary.termination is
+/// kConverged unless CVODE fails.
+PeriodicResponse AnalysePeriod(const Oscillator& model, const HarmonicLoad& load,
+                               const OscillatorState& start, const SteadyStateOptions& options);
+
 /// Called after each integrated period: (period index, current error estimate).
 using SteadyStateProgress = std::function<void(int period, double estimated_error)>;
 
