@@ -165,5 +165,33 @@ TEST(Shooting, FoldsAndMultipliersAgreeWithHarmonicBalance) {
   EXPECT_GE(compared, 5);
 }
 
+TEST(Shooting, FrequencyResponseByShootingFindsTheHarmonicBalanceFolds) {
+  // The same frequency-response layer on the period map: folds, jump labels and stability
+  // against harmonic balance. Fold states are less accurate by shooting (the tangent comes
+  // from a CVODE monodromy good to ~1e-9, and the state moves at first order in the fold's
+  // arclength error): 1e-6 there, measured 8e-8.
+  FrequencyResponseOptions shooting;
+  shooting.method = PeriodicMethod::kShooting;
+  const FrequencyResponse s = HertzFrequencyResponse(0.013, 0.005, shooting);
+  FrequencyResponseOptions hb_options;
+  hb_options.stability = false;
+  const FrequencyResponse hb = HertzFrequencyResponse(0.013, 0.005, hb_options);
+  ASSERT_EQ(s.folds.size(), 2u) << s.BriefReport();
+  ASSERT_EQ(hb.folds.size(), 2u);
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_EQ(s.folds[f].jump, hb.folds[f].jump);
+    EXPECT_NEAR(s.folds[f].omega, hb.folds[f].omega, 1e-9);
+    EXPECT_NEAR(s.folds[f].orbit.eta_min, hb.folds[f].orbit.eta_min, 1e-6);
+    EXPECT_NEAR(s.folds[f].orbit.eta_max, hb.folds[f].orbit.eta_max, 1e-6);
+  }
+  int unstable = 0;
+  for (const ResponsePoint& p : s.points) {
+    ASSERT_EQ(p.multipliers.size(), 2u);
+    unstable += !p.stable;
+    EXPECT_NEAR(p.orbit.mean_load, 1.0, 1e-6);  // sampled at 256 points, smooth load
+  }
+  EXPECT_GT(unstable, 0);
+}
+
 }  // namespace
 }  // namespace hertzcont

@@ -1,6 +1,7 @@
 #include "hertzcont/periodic/frequency_response.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <numbers>
 
@@ -41,6 +42,78 @@ std::string FrequencyResponse::BriefReport() const {
   return report;
 }
 
+namespace {
+
+// Turns the driver's events into the response's, with one summary per point from the solver.
+void AssembleEvents(const Branch& branch,
+                    const std::function<OrbitSummary(const BranchPoint&)>& summarize,
+                    FrequencyResponse* response) {
+  for (const Event& e : branch.events) {
+    ResponseEvent event;
+    event.omega = e.point.lambda;
+    event.orbit = summarize(e.point);
+    event.located = e.located;
+    event.bracket = e.bracket;
+    event.after_point = e.after_point;
+    switch (e.type) {
+      case EventType::kFold: event.type = "fold"; break;
+      case EventType::kGrazing: event.type = "grazing"; break;
+      case EventType::kStabilityChange: event.type = "stability-change"; break;
+      case EventType::kOther: event.type = "other"; break;
+    }
+    response->events.push_back(event);
+  }
+  // A fold is itself a stability change (a real exponent crosses zero there): report it once.
+  std::vector<ResponseEvent> kept;
+  for (const ResponseEvent& e : response->events) {
+    const bool at_fold = e.type == "stability-change" &&
+                         std::any_of(response->events.begin(), response->events.end(),
+                                     [&](const ResponseEvent& f) {
+                                       return f.type == "fold" && std::abs(f.omega - e.omega) < 1e-6;
+                                     });
+    if (!at_fold) kept.push_back(e);
+  }
+  response->events = kept;
+  for (const ResponseEvent& e : response->events) {
+    if (e.type == "fold") response->folds.push_back(e);
+    if (e.type == "grazing") response->grazing.push_back(e);
+  }
+  std::sort(response->folds.begin(), response->folds.end(),
+            [](const auto& a, const auto& b) { return a.omega < b.omega; });
+  // Jump labels: a scan reaching the fold at the lower omega from above jumps to the other
+  // stable branch; "down" when that fold carries the larger amplitude (softening), else "up".
+  if (response->folds.size() == 2) {
+    const double low = response->folds[0].orbit.eta_max - response->folds[0].orbit.eta_min;
+    const double high = response->folds[1].orbit.eta_max - response->folds[1].orbit.eta_min;
+    response->folds[0].jump = low > high ? "down" : "up";
+    response->folds[1].jump = low > high ? "up" : "down";
+  } else {
+    for (auto& fold : response->folds) fold.jump = "unknown";
+  }
+  for (ResponseEvent& e : response->events) {
+    for (const ResponseEvent& f : response->folds) {
+      if (e.type == "fold" && e.omega == f.omega) e.jump = f.jump;
+    }
+  }
+}
+
+OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
+  OrbitSummary s;
+  s.eta_min = r.q0_min;
+  s.eta_max = r.q0_max;
+  s.amp_h1 = r.q0_harmonics.num_harmonics() > 0 ? r.q0_harmonics.Amplitude(1) : 0.0;
+  s.ft_rms = r.force_harmonics.rms_fluctuation;
+  s.mean_load = r.force_harmonics.mean;
+  Vector gap;
+  model.Gaps(Vector::Constant(1, r.q0_min), &gap, nullptr);
+  s.min_gap = gap[0];
+  s.truncation_estimate = 0.0;  // shooting has no truncation
+  s.harmonics = 0;
+  return s;
+}
+
+}  // namespace
+
 FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
                                          const FrequencyResponseOptions& options,
                                          ContinuationObserver* observer) {
@@ -49,22 +122,53 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
                   why);
   RequireValid(options, "FrequencyResponseOptions");
   const HertzContact model(zeta);
-  HarmonicBalanceOptions hb_options = options.harmonic_balance;
-  if (!options.stability) hb_options.hill_harmonics = 0;
-  HarmonicBalance problem(model, HertzContact::Load(sigma, 0.0), hb_options);
   ContinuationOptions continuation = options.continuation;
   continuation.lambda_min = options.omega_min;
   continuation.lambda_max = options.omega_max;
   continuation.direction = +1;
   if (options.stop_after_two_folds) continuation.stop_after_folds = 2;
-
-  const Branch branch = Continue(problem, problem.LinearGuess(Vector::Zero(1), options.omega_min),
-                                 options.omega_min, continuation, observer);
   FrequencyResponse response;
   response.sigma = sigma;
   response.zeta = zeta;
-  response.summary = branch.summary;
 
+  if (options.method == PeriodicMethod::kShooting) {
+    ShootingOptions shooting_options = options.shooting;
+    shooting_options.stability_monitor = options.stability;
+    Shooting problem(model, HertzContact::Load(sigma, 0.0), shooting_options);
+    // Start from the linear response's state at phase zero, below resonance.
+    const HarmonicBalance linear(model, HertzContact::Load(sigma, 0.0));
+    const Vector guess = linear.LinearGuess(Vector::Zero(1), options.omega_min);
+    Vector u0(2);
+    u0 << linear.SeriesValue(guess, 0, 0.0), options.omega_min * linear.SeriesValue(guess, 0, 0.0, 1);
+    const Branch branch = Continue(problem, u0, options.omega_min, continuation, observer);
+    response.summary = branch.summary;
+    const auto summarize = [&](const BranchPoint& p) {
+      return SummaryOf(model, problem.Analyse(p.u, p.lambda));
+    };
+    for (const BranchPoint& p : branch.points) {
+      ResponsePoint point;
+      point.omega = p.lambda;
+      point.orbit = summarize(p);
+      point.contact_loss = point.orbit.min_gap <= 0.0;
+      point.harmonics = p.u;
+      if (options.stability) {
+        point.multipliers = problem.FloquetMultipliers(p.u, p.lambda);
+        const double period = 2.0 * std::numbers::pi / p.lambda;
+        for (const auto& m : point.multipliers) point.exponents.push_back(std::log(m) / period);
+        point.stable = !point.multipliers.empty() && std::abs(point.multipliers.front()) < 1.0 + kStabilityMargin;
+      }
+      response.points.push_back(std::move(point));
+    }
+    AssembleEvents(branch, summarize, &response);
+    return response;
+  }
+
+  HarmonicBalanceOptions hb_options = options.harmonic_balance;
+  if (!options.stability) hb_options.hill_harmonics = 0;
+  HarmonicBalance problem(model, HertzContact::Load(sigma, 0.0), hb_options);
+  const Branch branch = Continue(problem, problem.LinearGuess(Vector::Zero(1), options.omega_min),
+                                 options.omega_min, continuation, observer);
+  response.summary = branch.summary;
   const int stability_monitor = problem.num_monitors() - 1;
   const bool has_stability = hb_options.hill_harmonics > 0;
   const auto summarize = [&](const BranchPoint& p) {
@@ -85,54 +189,7 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
     }
     response.points.push_back(std::move(point));
   }
-
-  for (const Event& e : branch.events) {
-    ResponseEvent event;
-    event.omega = e.point.lambda;
-    event.orbit = summarize(e.point);
-    event.located = e.located;
-    event.bracket = e.bracket;
-    event.after_point = e.after_point;
-    switch (e.type) {
-      case EventType::kFold: event.type = "fold"; break;
-      case EventType::kGrazing: event.type = "grazing"; break;
-      case EventType::kStabilityChange: event.type = "stability-change"; break;
-      case EventType::kOther: event.type = "other"; break;
-    }
-    response.events.push_back(event);
-  }
-  // A fold is itself a stability change (a real exponent crosses zero there): report it once.
-  std::vector<ResponseEvent> kept;
-  for (const ResponseEvent& e : response.events) {
-    const bool at_fold = e.type == "stability-change" &&
-                         std::any_of(response.events.begin(), response.events.end(),
-                                     [&](const ResponseEvent& f) {
-                                       return f.type == "fold" && std::abs(f.omega - e.omega) < 1e-6;
-                                     });
-    if (!at_fold) kept.push_back(e);
-  }
-  response.events = kept;
-  for (const ResponseEvent& e : response.events) {
-    if (e.type == "fold") response.folds.push_back(e);
-    if (e.type == "grazing") response.grazing.push_back(e);
-  }
-  std::sort(response.folds.begin(), response.folds.end(),
-            [](const auto& a, const auto& b) { return a.omega < b.omega; });
-  // Jump labels: a scan reaching the fold at the lower omega from above jumps to the other
-  // stable branch; "down" when that fold carries the larger amplitude (softening), else "up".
-  if (response.folds.size() == 2) {
-    const double low = response.folds[0].orbit.eta_max - response.folds[0].orbit.eta_min;
-    const double high = response.folds[1].orbit.eta_max - response.folds[1].orbit.eta_min;
-    response.folds[0].jump = low > high ? "down" : "up";
-    response.folds[1].jump = low > high ? "up" : "down";
-  } else {
-    for (auto& fold : response.folds) fold.jump = "unknown";
-  }
-  for (ResponseEvent& e : response.events) {
-    for (const ResponseEvent& f : response.folds) {
-      if (e.type == "fold" && e.omega == f.omega) e.jump = f.jump;
-    }
-  }
+  AssembleEvents(branch, summarize, &response);
   return response;
 }
 

@@ -8,13 +8,22 @@
 #include "hertzcont/continuation/branch.h"
 #include "hertzcont/continuation/continuation_options.h"
 #include "hertzcont/periodic/harmonic_balance.h"
+#include "hertzcont/periodic/shooting.h"
 
 namespace hertzcont {
 
+/// The periodic solver under the continuation.
+enum class PeriodicMethod {
+  kHarmonicBalance,  ///< fast and spectrally accurate for smooth orbits
+  kShooting,         ///< exact with contact loss (located switches, saltation matrices)
+};
+
 struct FrequencyResponseOptions {
+  PeriodicMethod method{PeriodicMethod::kHarmonicBalance};
   double omega_min{0.85};  ///< start of the sweep (the branch starts on its unique solution)
   double omega_max{1.1};   ///< end of the sweep
   HarmonicBalanceOptions harmonic_balance{};
+  ShootingOptions shooting{};
   /// Continuation settings; lambda_min/lambda_max are taken from omega_min/omega_max.
   ContinuationOptions continuation{};
   bool stability{true};    ///< Hill's method at every point (hill_harmonics > 0)
@@ -32,7 +41,7 @@ struct ResponsePoint {
   bool contact_loss{};
   std::vector<std::complex<double>> exponents;    ///< Floquet exponents (Hill), if computed
   std::vector<std::complex<double>> multipliers;  ///< exp(2 pi mu / omega)
-  Vector harmonics;                               ///< c0, a1, b1, ... of eta
+  Vector harmonics;  ///< c0, a1, b1, ... of eta (HB), or the state (eta, eta') at phase 0 (shooting)
 };
 
 /// A located special point: fold (with its jump direction), grazing or stability change.

@@ -21,7 +21,15 @@ bool ShootingOptions::IsValid(std::string* why) const {
 
 Shooting::Shooting(const Oscillator& model, const HarmonicLoad& load,
                    const ShootingOptions& options, Parameter parameter)
-    : model_(model), load_(load), options_(options), parameter_(parameter), n_(model.num_dofs()) {
+    : model_(model),
+      load_(load),
+      options_(options),
+      parameter_(parameter),
+      n_(model.num_dofs()),
+      // The grazing monitor (least gap from AnalysePeriod's located minimum) misplaced one of
+      // the two grazing points of an impacting curve in testing; it stays off until that is
+      // understood, so shooting reports no grazing events (issue 4).
+      grazing_monitor_(false) {
   RequireValid(options, "ShootingOptions");
   RequireArgument(load.mean.size() == n_ && load.amplitude.size() == n_,
                   "Shooting: the load does not match the model's degrees of freedom");
@@ -182,11 +190,37 @@ std::vector<std::complex<double>> Shooting::FloquetMultipliers(const Vector& u,
   return m;
 }
 
+int Shooting::num_monitors() const {
+  return (grazing_monitor_ ? 1 : 0) + (options_.stability_monitor ? 1 : 0);
+}
+
+MonitorKind Shooting::monitor_kind(int i) const {
+  return grazing_monitor_ && i == 0 ? MonitorKind::kGrazing : MonitorKind::kStability;
+}
+
+PeriodicResponse Shooting::Analyse(const Vector& u, double lambda) const {
+  SteadyStateOptions options;
+  options.integrator = options_.integrator;
+  OscillatorState start;
+  start.tau = 0.0;
+  start.q = u.head(n_);
+  start.v = u.tail(n_);
+  start.contacts = model_.StateAt(start.q, start.v);
+  return AnalysePeriod(model_, LoadAt(lambda), start, options);
+}
+
 void Shooting::Monitors(const Vector& u, double lambda, Vector* values) const {
   values->resize(num_monitors());
+  int next = 0;
+  if (grazing_monitor_) {
+    const PeriodicResponse r = Analyse(u, lambda);
+    Vector gap;
+    model_.Gaps(Vector::Constant(1, r.q0_min), &gap, nullptr);
+    (*values)[next++] = r.summary.converged() ? gap[0] : NAN;
+  }
   if (options_.stability_monitor) {
     const auto m = FloquetMultipliers(u, lambda);
-    (*values)[0] = m.empty() ? NAN : std::abs(m.front()) - 1.0;
+    (*values)[next++] = m.empty() ? NAN : std::abs(m.front()) - 1.0;
   }
 }
 

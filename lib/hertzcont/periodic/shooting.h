@@ -12,6 +12,7 @@
 #include "hertzcont/continuation/continuation_problem.h"
 #include "hertzcont/model/oscillator.h"
 #include "hertzcont/ode/integrator_options.h"
+#include "hertzcont/ode/steady_state.h"
 #include "hertzcont/ode/time_integrator.h"
 
 namespace hertzcont {
@@ -43,9 +44,13 @@ class Shooting final : public ContinuationProblem {
   int num_unknowns() const override { return 2 * n_; }
   bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
                 Vector* jacobian_lambda) const override;
-  int num_monitors() const override { return options_.stability_monitor ? 1 : 0; }
-  MonitorKind monitor_kind(int) const override { return MonitorKind::kStability; }
+  /// Monitors: the largest multiplier modulus minus one. (A grazing monitor exists but is
+  /// disabled: it misplaced a grazing point in testing.)
+  int num_monitors() const override;
+  MonitorKind monitor_kind(int i) const override;
   void Monitors(const Vector& u, double lambda, Vector* values) const override;
+  /// The orbit from u over one period: samples, located extrema, harmonics (ode/AnalysePeriod).
+  PeriodicResponse Analyse(const Vector& u, double lambda) const;
 
   /// Integrates one period from u = (q0, v0) with the monodromy and parameter sensitivity.
   ShootingFlow Flow(const Vector& u, double lambda) const;
@@ -60,6 +65,7 @@ class Shooting final : public ContinuationProblem {
   ShootingOptions options_;
   Parameter parameter_;
   int n_;
+  bool grazing_monitor_;
   Matrix mass_inverse_;
 };
 
