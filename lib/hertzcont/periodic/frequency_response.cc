@@ -97,6 +97,15 @@ void AssembleEvents(const Branch& branch,
   }
 }
 
+ResponsePoint BasePoint(const BranchPoint& p, const OrbitSummary& orbit) {
+  ResponsePoint point;
+  point.omega = p.lambda;
+  point.orbit = orbit;
+  point.contact_loss = orbit.min_gap <= 0.0;
+  point.harmonics = p.u;
+  return point;
+}
+
 OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
   OrbitSummary s;
   s.eta_min = r.q0_min;
@@ -146,11 +155,7 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
       return SummaryOf(model, problem.Analyse(p.u, p.lambda));
     };
     for (const BranchPoint& p : branch.points) {
-      ResponsePoint point;
-      point.omega = p.lambda;
-      point.orbit = summarize(p);
-      point.contact_loss = point.orbit.min_gap <= 0.0;
-      point.harmonics = p.u;
+      ResponsePoint point = BasePoint(p, summarize(p));
       if (options.stability) {
         point.multipliers = problem.FloquetMultipliers(p.u, p.lambda);
         const double period = 2.0 * std::numbers::pi / p.lambda;
@@ -176,11 +181,7 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
     return problem.Summarize(p.u, p.lambda);
   };
   for (const BranchPoint& p : branch.points) {
-    ResponsePoint point;
-    point.omega = p.lambda;
-    point.orbit = summarize(p);
-    point.contact_loss = point.orbit.min_gap <= 0.0;
-    point.harmonics = p.u;
+    ResponsePoint point = BasePoint(p, summarize(p));
     if (has_stability) {
       point.exponents = problem.FloquetExponents(p.u, p.lambda);
       const double period = 2.0 * std::numbers::pi / p.lambda;

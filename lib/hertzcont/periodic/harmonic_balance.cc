@@ -357,9 +357,7 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   }
   s.eta_min = Refine(u, 0, j_min * spacing, -1);
   s.eta_max = Refine(u, 0, j_max * spacing, +1);
-  const int m = 2 * harmonics_ + 1;
-  s.amp_h1 = harmonics_ >= 1 ? std::hypot(u[A(1)], u[B(1)]) : 0.0;
-  (void)m;
+  s.amp_h1 = std::hypot(u[A(1)], u[B(1)]);
   double mean = 0.0;
   for (int j = 0; j < samples_; ++j) mean += w.f(0, j);
   mean /= samples_;
