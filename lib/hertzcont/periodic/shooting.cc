@@ -64,6 +64,31 @@ ShootingFlow Shooting::Flow(const Vector& u, double lambda) const {
   const HarmonicLoad load = LoadAt(lambda);
   const bool omega_parameter = parameter_ == Parameter::kOmega;
 
+  // Most orbits never switch: then one variational integration over the period gives the
+  // end state and all sensitivities. It stops at the first switch, if any, and the
+  // segmented path below takes over.
+  const ContactState start_state = model_.StateAt(u.head(n), u.tail(n));
+  if (!(model_.num_contacts() > 0 && model_.IsForceFree(start_state))) {
+    const VariationalResult whole = IntegrateVariational(
+        model_, load, start_state, u, 0.0, period,
+        omega_parameter ? LoadParameter::kOmega : LoadParameter::kScale, load_.amplitude,
+        options_.integrator, /*stop_at_switch=*/true);
+    if (whole.ok && !whole.stopped_at_switch) {
+      flow.end = whole.x;
+      flow.monodromy = whole.phi;
+      flow.parameter_sensitivity = whole.psi;
+      if (omega_parameter) {
+        Vector f;
+        model_.Force(whole.x.head(n), whole.x.tail(n), start_state, &f, nullptr, nullptr);
+        Vector field(n2);
+        field << whole.x.tail(n), mass_inverse_ * (load.At(period) - f);
+        flow.parameter_sensitivity += field * (-2.0 * std::numbers::pi / (omega * omega));
+      }
+      flow.ok = true;
+      return flow;
+    }
+  }
+
   // The trajectory and its switches, by the tested switching integrator.
   TimeIntegrator integrator(model_, load, options_.integrator);
   integrator.Reset(0.0, u.head(n), u.tail(n));
