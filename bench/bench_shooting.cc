@@ -1,0 +1,42 @@
+// bench_shooting: the benchmark curve (sigma = 0.013, zeta = 0.005, omega in [0.85, 1.1]) by
+// shooting against harmonic balance in the same run (no stability in either). Quote medians.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "hertzcont/periodic/frequency_response.h"
+
+namespace hertzcont {
+namespace {
+
+FrequencyResponseOptions Options(PeriodicMethod method) {
+  FrequencyResponseOptions o;
+  o.method = method;
+  o.stability = false;
+  return o;
+}
+
+void Run(benchmark::State& state, PeriodicMethod method) {
+  const FrequencyResponseOptions options = Options(method);
+  const FrequencyResponse check = HertzFrequencyResponse(0.013, 0.005, options);
+  // AUTO-07p's folds (data/reference/public_checks.json), to the accuracy each method has.
+  if (check.folds.size() != 2 || std::abs(check.folds[0].omega - 0.956378235770) > 1e-9 ||
+      std::abs(check.folds[1].omega - 0.983393310361) > 1e-9) {
+    state.SkipWithError("folds are not at the reference values");
+  }
+  for (auto _ : state) {
+    FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
+    benchmark::DoNotOptimize(r.folds.data());
+  }
+  state.counters["points"] = static_cast<double>(check.points.size());
+}
+
+void BM_CurveByHarmonicBalance(benchmark::State& state) { Run(state, PeriodicMethod::kHarmonicBalance); }
+void BM_CurveByShooting(benchmark::State& state) { Run(state, PeriodicMethod::kShooting); }
+BENCHMARK(BM_CurveByHarmonicBalance)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CurveByShooting)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace hertzcont
+
+BENCHMARK_MAIN();
