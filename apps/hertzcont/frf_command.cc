@@ -1,5 +1,6 @@
 // hertzcont frf and hertzcont jumps: the frequency-response curve by harmonic balance and
 // continuation, and its two jump frequencies.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -32,7 +33,14 @@ nlohmann::json EventJson(const ResponseEvent& e, const RigScales& rig) {
 
 // Harmonic balance of the switched force converges only algebraically in H: say so whenever
 // a result loses contact, with the largest truncation estimate among those orbits.
-std::string ContactLossWarning(const FrequencyResponse& r) {
+std::string ContactLossWarning(const FrequencyResponse& r, bool shooting) {
+  if (shooting) {
+    const bool any = std::any_of(r.points.begin(), r.points.end(),
+                                 [](const ResponsePoint& p) { return p.contact_loss; });
+    return any ? "contact loss on part of the curve: shooting does not locate grazing points "
+                 "yet (the points' contact_loss flags show where)"
+               : "";
+  }
   double worst = 0.0;
   int count = 0;
   const auto consider = [&](const OrbitSummary& o) {
@@ -54,7 +62,9 @@ class ResponseCommandBase : public Command {
   void RegisterCommon(CLI::App* sub) {
     sub->add_option("--sigma", sigma_, "forcing amplitude Fe/Fs (default: the paper's 0.018 rms)");
     sub->add_option("--zeta", zeta_, "damping ratio (default: the rig's)");
-    sub->add_option("--method", method_, "periodic solver: hb (harmonic balance)")
+    sub->add_option("--method", method_,
+                    "periodic solver: hb (harmonic balance) or shooting (exact across contact "
+                    "loss; grazing points not located yet)")
         ->check(CLI::IsMember({"hb", "shooting"}))
         ->capture_default_str();
     sub->add_option("--harmonics", harmonics_, "harmonics at the start (adapted along the branch)")
@@ -70,15 +80,13 @@ class ResponseCommandBase : public Command {
   }
 
   FrequencyResponseOptions Options(double omega_min, double omega_max) const {
-    if (method_ == "shooting") {
-      throw std::invalid_argument("--method = 'shooting' is not available yet (harmonic balance only)");
-    }
     RequireOption(harmonics_ >= 1 && harmonics_ <= 1024, "--harmonics", harmonics_, "lie in [1, 1024]");
     RequireOption(max_harmonics_ >= harmonics_ && max_harmonics_ <= 4096, "--max-harmonics",
                   max_harmonics_, "lie in [--harmonics, 4096]");
     RequireOption(tolerance_ > 0.0 && tolerance_ < 1e-2, "--tolerance", tolerance_, "lie in (0, 1e-2)");
     RequireOption(max_points_ >= 2, "--max-points", max_points_, "be >= 2");
     FrequencyResponseOptions o;
+    o.method = method_ == "shooting" ? PeriodicMethod::kShooting : PeriodicMethod::kHarmonicBalance;
     o.omega_min = omega_min;
     o.omega_max = omega_max;
     o.harmonic_balance.harmonics = harmonics_;
@@ -235,13 +243,14 @@ class FrfCommand final : public ResponseCommandBase {
               {"adaptations", r.summary.adaptations},
               {"seconds", r.summary.seconds},
               {"report", r.summary.BriefReport()}}},
-            {"warnings", ContactLossWarning(r).empty() ? nlohmann::json::array()
-                                                          : nlohmann::json::array({ContactLossWarning(r)})},
+            {"warnings", ContactLossWarning(r, method_ == "shooting").empty() ? nlohmann::json::array()
+                                                          : nlohmann::json::array({ContactLossWarning(r, method_ == "shooting")})},
             {"rig", RigJson(rig, scales)}};
   }
 
   void PrintText(const FrequencyResponse& r, const RigScales& scales) const {
-    std::cout << "Frequency response (harmonic balance): sigma = " << Num(r.sigma)
+    std::cout << "Frequency response (" << (method_ == "shooting" ? "shooting" : "harmonic balance")
+              << "): sigma = " << Num(r.sigma)
               << ", zeta = " << Num(r.zeta) << ", omega in [" << Num(omega_min_) << ", "
               << Num(omega_max_) << "], f_N = " << Num(scales.f_n, 8) << " Hz\n";
     std::vector<std::vector<std::string>> rows{{"omega", "f [Hz]", "eta_min", "eta_max", "amp_h1",
@@ -251,12 +260,12 @@ class FrfCommand final : public ResponseCommandBase {
                       Num(p.orbit.eta_max, 8), Num(p.orbit.amp_h1, 8), Num(p.orbit.ft_rms, 8),
                       Num(scales.Load(p.orbit.ft_rms), 6),
                       p.multipliers.empty() ? "-" : (p.stable ? "yes" : "no"),
-                      std::to_string(p.orbit.harmonics)});
+                      p.orbit.harmonics > 0 ? std::to_string(p.orbit.harmonics) : "-"});
     }
     PrintTable(rows);
     PrintEvents(r, scales);
     std::cout << r.summary.BriefReport() << "\n";
-    if (const std::string warning = ContactLossWarning(r); !warning.empty()) {
+    if (const std::string warning = ContactLossWarning(r, method_ == "shooting"); !warning.empty()) {
       std::cout << "warning: " << warning << "\n";
     }
   }
@@ -315,15 +324,16 @@ class JumpsCommand final : public ResponseCommandBase {
       for (const auto& f : r.folds) folds.push_back(EventJson(f, scales));
       nlohmann::json grazing = nlohmann::json::array();
       for (const auto& g : r.grazing) grazing.push_back(EventJson(g, scales));
-      const std::string warning = ContactLossWarning(r);
+      const std::string warning = ContactLossWarning(r, method_ == "shooting");
       PrintJson({{"sigma", sigma}, {"zeta", zeta}, {"method", method_}, {"folds", folds},
                  {"grazing", grazing}, {"summary", r.summary.BriefReport()},
                  {"warnings", warning.empty() ? nlohmann::json::array() : nlohmann::json::array({warning})}});
       return kExitOk;
     }
-    std::cout << "Jumps (harmonic balance): sigma = " << Num(sigma) << ", zeta = " << Num(zeta) << "\n";
+    std::cout << "Jumps (" << (method_ == "shooting" ? "shooting" : "harmonic balance")
+              << "): sigma = " << Num(sigma) << ", zeta = " << Num(zeta) << "\n";
     FrfCommand::PrintEvents(r, scales);
-    if (const std::string warning = ContactLossWarning(r); !warning.empty()) {
+    if (const std::string warning = ContactLossWarning(r, method_ == "shooting"); !warning.empty()) {
       std::cout << "warning: " << warning << "\n";
     }
     return kExitOk;

@@ -80,7 +80,6 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"frf --zeta 0", "--zeta = 0"},
       {"frf --harmonics 0", "--harmonics = 0"},
       {"frf --plot curve.pdf", "curve.pdf"},
-      {"frf --method shooting", "shooting"},
       {"frf --method collocation", "collocation"},
       {"jumps --sigma-min 0.01 --sigma-max 0.02", "--sigma-min"},
       {"jumps --tolerance 0", "--tolerance = 0"},
@@ -203,6 +202,22 @@ TEST(Cli, FrfJsonCsvAndPlot) {
   EXPECT_EQ(std::string(signature + 1, 3), "PNG");
   std::remove((stem + ".csv").c_str());
   std::remove((stem + ".png").c_str());
+}
+
+TEST(Cli, JumpsByShootingAgreeWithHarmonicBalance) {
+  // Two periodic solvers under the same continuation: their folds agree to 1e-9 (measured
+  // 1.2e-10, docs/validation.md).
+  const Result hb = RunCli("jumps --sigma 0.013 --zeta 0.005 --json");
+  const Result shooting = RunCli("jumps --sigma 0.013 --zeta 0.005 --json --method shooting");
+  ASSERT_EQ(hb.status, 0) << hb.err;
+  ASSERT_EQ(shooting.status, 0) << shooting.err;
+  const nlohmann::json a = nlohmann::json::parse(hb.out), b = nlohmann::json::parse(shooting.out);
+  ASSERT_EQ(b["folds"].size(), 2u);
+  EXPECT_EQ(b["method"], "shooting");
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_EQ(a["folds"][f]["jump"], b["folds"][f]["jump"]);
+    EXPECT_NEAR(a["folds"][f]["omega"].get<double>(), b["folds"][f]["omega"].get<double>(), 1e-9);
+  }
 }
 
 TEST(Cli, DefaultRunsArePaperRig) {
