@@ -34,13 +34,7 @@ nlohmann::json EventJson(const ResponseEvent& e, const RigScales& rig) {
 // Harmonic balance of the switched force converges only algebraically in H: say so whenever
 // a result loses contact, with the largest truncation estimate among those orbits.
 std::string ContactLossWarning(const FrequencyResponse& r, bool shooting) {
-  if (shooting) {
-    const bool any = std::any_of(r.points.begin(), r.points.end(),
-                                 [](const ResponsePoint& p) { return p.contact_loss; });
-    return any ? "contact loss on part of the curve: shooting does not locate grazing points "
-                 "yet (the points' contact_loss flags show where)"
-               : "";
-  }
+  if (shooting) return "";  // exact across contact loss: nothing to warn about
   double worst = 0.0;
   int count = 0;
   const auto consider = [&](const OrbitSummary& o) {
@@ -64,7 +58,7 @@ class ResponseCommandBase : public Command {
     sub->add_option("--zeta", zeta_, "damping ratio (default: the rig's)");
     sub->add_option("--method", method_,
                     "periodic solver: hb (harmonic balance) or shooting (exact across contact "
-                    "loss; grazing points not located yet)")
+                    "loss)")
         ->check(CLI::IsMember({"hb", "shooting"}))
         ->capture_default_str();
     sub->add_option("--harmonics", harmonics_, "harmonics at the start (adapted along the branch)")
@@ -286,6 +280,11 @@ class FrfCommand final : public ResponseCommandBase {
                 << " (" << Num(scales.Load(f.orbit.ft_rms), 6) << " N)\n";
     }
     for (const ResponseEvent& g : r.grazing) {
+      if (!g.located) {
+        std::cout << "grazing between omega = " << Num(g.omega, 8)
+                  << " and the next point (not located to tolerance)\n";
+        continue;
+      }
       std::cout << "grazing (contact loss begins): omega = " << Num(g.omega, 12) << " ("
                 << Num(scales.FrequencyHz(g.omega), 10) << " Hz)\n";
     }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -191,6 +192,34 @@ TEST(Shooting, FrequencyResponseByShootingFindsTheHarmonicBalanceFolds) {
     EXPECT_NEAR(p.orbit.mean_load, 1.0, 1e-6);  // sampled at 256 points, smooth load
   }
   EXPECT_GT(unstable, 0);
+}
+
+TEST(Shooting, LocatesTheGrazingPointsOfAnImpactingCurve) {
+  // The paper's rig (sigma = 0.02546, zeta = 0.00863): the resonant branch loses contact
+  // between two grazing orbits. Each located grazing orbit must touch zero compression
+  // (eta_min = -3/2, checked by analysing its period afresh) and lie near harmonic balance's
+  // grazing point, which is the less accurate of the two there (truncation near grazing:
+  // measured 3.7e-8 apart).
+  const double sigma = 0.0254558441227157, zeta = 0.0086333360033677;
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.stability = false;
+  options.omega_min = 0.9;
+  options.omega_max = 1.0;
+  const FrequencyResponse s = HertzFrequencyResponse(sigma, zeta, options);
+  ASSERT_EQ(s.grazing.size(), 2u) << s.BriefReport();
+  FrequencyResponseOptions hb_options = options;
+  hb_options.method = PeriodicMethod::kHarmonicBalance;
+  const FrequencyResponse hb = HertzFrequencyResponse(sigma, zeta, hb_options);
+  ASSERT_EQ(hb.grazing.size(), 2u);
+  for (size_t g = 0; g < 2; ++g) {
+    EXPECT_TRUE(s.grazing[g].located);
+    EXPECT_NEAR(s.grazing[g].orbit.eta_min, -1.5, 1e-8);
+    const auto nearest = std::min_element(hb.grazing.begin(), hb.grazing.end(), [&](const auto& a, const auto& b) {
+      return std::abs(a.omega - s.grazing[g].omega) < std::abs(b.omega - s.grazing[g].omega);
+    });
+    EXPECT_NEAR(nearest->omega, s.grazing[g].omega, 1e-6);
+  }
 }
 
 }  // namespace

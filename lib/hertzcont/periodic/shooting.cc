@@ -26,10 +26,9 @@ Shooting::Shooting(const Oscillator& model, const HarmonicLoad& load,
       options_(options),
       parameter_(parameter),
       n_(model.num_dofs()),
-      // The grazing monitor (least gap from AnalysePeriod's located minimum) misplaced one of
-      // the two grazing points of an impacting curve in testing; it stays off until that is
-      // understood, so shooting reports no grazing events (issue 4).
-      grazing_monitor_(false) {
+      // The least gap comes from AnalysePeriod's located minimum of q[0]: one contact, one
+      // degree of freedom, whose gap is monotone in q[0].
+      grazing_monitor_(model.num_dofs() == 1 && model.num_contacts() == 1) {
   RequireValid(options, "ShootingOptions");
   RequireArgument(load.mean.size() == n_ && load.amplitude.size() == n_,
                   "Shooting: the load does not match the model's degrees of freedom");

@@ -44,8 +44,8 @@ class Shooting final : public ContinuationProblem {
   int num_unknowns() const override { return 2 * n_; }
   bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
                 Vector* jacobian_lambda) const override;
-  /// Monitors: the largest multiplier modulus minus one. (A grazing monitor exists but is
-  /// disabled: it misplaced a grazing point in testing.)
+  /// Monitors: the smallest gap over the orbit (one-contact, one-degree-of-freedom models),
+  /// then the largest multiplier modulus minus one.
   int num_monitors() const override;
   MonitorKind monitor_kind(int i) const override;
   void Monitors(const Vector& u, double lambda, Vector* values) const override;
