@@ -3,6 +3,7 @@
 // locates the same two jumps to a frequency step of 1e-3, all in one run. Quote medians
 // (--benchmark_repetitions=5 --benchmark_report_aggregates_only=true); docs/performance.md.
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -77,7 +78,7 @@ void BM_JumpsProcess(benchmark::State& state) {
   char* argv[] = {arg0, arg1, arg2, arg3, arg4, arg5, nullptr};
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", 0x1 /* O_WRONLY */, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
   for (auto _ : state) {
     pid_t pid;
     if (posix_spawn(&pid, HERTZCONT_CLI, &actions, nullptr, argv, environ) != 0) {
