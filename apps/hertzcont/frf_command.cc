@@ -2,6 +2,7 @@
 // continuation, and its two jump frequencies.
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <fstream>
 #include <iostream>
 
@@ -342,7 +343,73 @@ class JumpsCommand final : public ResponseCommandBase {
   std::optional<double> sigma_min_, sigma_max_;
 };
 
+class FloquetCommand final : public ResponseCommandBase {
+ public:
+  CLI::App* Register(CLI::App& app) override {
+    CLI::App* sub = app.add_subcommand(
+        "floquet", "every periodic orbit at one frequency, with its Floquet multipliers (shooting)");
+    RegisterCommon(sub);
+    sub->add_option("--omega", omega_, "excitation frequency over omega_N")->required();
+    sub->add_option("--omega-min", omega_min_, "start of the traced range")->capture_default_str();
+    sub->add_option("--omega-max", omega_max_, "end of the traced range")->capture_default_str();
+    return sub;
+  }
+
+  int Run() override {
+    double sigma, zeta;
+    PhysicalRig rig;
+    RigScales scales;
+    Resolve(&sigma, &zeta, &rig, &scales);
+    RequireOption(std::isfinite(omega_) && omega_ > 0.0, "--omega", omega_, "be > 0");
+    RequireOption(omega_min_ > 0.0 && omega_min_ < omega_, "--omega-min", omega_min_,
+                  "lie in (0, --omega = " + Num(omega_, 17) + ")");
+    RequireOption(omega_max_ > omega_, "--omega-max", omega_max_,
+                  "be > --omega = " + Num(omega_, 17));
+    const FrequencyResponseOptions options = Options(omega_min_, omega_max_);
+    int failures = 0;
+    const std::vector<ResponsePoint> orbits = HertzSteadyStatesAt(sigma, zeta, omega_, options, &failures);
+    if (orbits.empty() || failures > 0) {
+      throw NotConverged(std::to_string(failures) + " of the orbits at omega = " + Num(omega_, 17) +
+                         " did not converge");
+    }
+    if (json_) {
+      nlohmann::json list = nlohmann::json::array();
+      for (const ResponsePoint& p : orbits) {
+        nlohmann::json j = OrbitJson(p.orbit);
+        j["stable"] = p.stable;
+        j["state"] = {p.harmonics[0], p.harmonics[1]};
+        nlohmann::json m = nlohmann::json::array();
+        for (const auto& mu : p.multipliers) m.push_back({mu.real(), mu.imag()});
+        j["multipliers"] = m;
+        list.push_back(j);
+      }
+      PrintJson({{"sigma", sigma}, {"zeta", zeta}, {"omega", omega_}, {"method", "shooting"},
+                 {"orbits", list}, {"frequency_hz", scales.FrequencyHz(omega_)}});
+      return kExitOk;
+    }
+    std::cout << "Periodic orbits at omega = " << Num(omega_) << " (" << Num(scales.FrequencyHz(omega_), 8)
+              << " Hz), sigma = " << Num(sigma) << ", zeta = " << Num(zeta) << " (shooting)\n";
+    std::vector<std::vector<std::string>> rows{{"eta_min", "eta_max", "ft_rms", "multiplier 1", "multiplier 2", "|mu|max", "stable", "contact loss"}};
+    for (const ResponsePoint& p : orbits) {
+      const auto text = [](std::complex<double> mu) {
+        return Num(mu.real(), 8) + (mu.imag() >= 0 ? "+" : "-") + Num(std::abs(mu.imag()), 8) + "i";
+      };
+      rows.push_back({Num(p.orbit.eta_min, 9), Num(p.orbit.eta_max, 9), Num(p.orbit.ft_rms, 9),
+                      text(p.multipliers[0]), text(p.multipliers[1]), Num(std::abs(p.multipliers[0]), 9),
+                      p.stable ? "yes" : "no", p.contact_loss ? "yes" : "no"});
+    }
+    PrintTable(rows);
+    return kExitOk;
+  }
+
+ private:
+  double omega_{0.97};
+  double omega_min_{0.6}, omega_max_{1.5};
+};
+
 }  // namespace
+
+std::unique_ptr<Command> MakeFloquetCommand() { return std::make_unique<FloquetCommand>(); }
 
 std::unique_ptr<Command> MakeFrfCommand() { return std::make_unique<FrfCommand>(); }
 std::unique_ptr<Command> MakeJumpsCommand() { return std::make_unique<JumpsCommand>(); }

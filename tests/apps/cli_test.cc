@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
+#include <complex>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -83,6 +85,9 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"frf --method collocation", "collocation"},
       {"jumps --sigma-min 0.01 --sigma-max 0.02", "--sigma-min"},
       {"jumps --tolerance 0", "--tolerance = 0"},
+      {"floquet --sigma 0.013 --zeta 0.005", "--omega"},
+      {"floquet --omega 1.6", "--omega-max = 1.5"},
+      {"floquet --omega 0.97 --omega-min 0.98", "--omega-min = 0.98"},
       {"", "subcommand"},
   };
   for (const BadInput& c : cases) {
@@ -218,6 +223,32 @@ TEST(Cli, JumpsByShootingAgreeWithHarmonicBalance) {
     EXPECT_EQ(a["folds"][f]["jump"], b["folds"][f]["jump"]);
     EXPECT_NEAR(a["folds"][f]["omega"].get<double>(), b["folds"][f]["omega"].get<double>(), 1e-9);
   }
+}
+
+TEST(Cli, FloquetListsTheCoexistingOrbitsWithTheirMultipliers) {
+  // Between the folds of the benchmark curve three orbits coexist: two stable, one saddle.
+  const Result r = RunCli("floquet --sigma 0.013 --zeta 0.005 --omega 0.97 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["orbits"].size(), 3u);
+  EXPECT_TRUE(j["orbits"][0]["stable"].get<bool>());
+  EXPECT_FALSE(j["orbits"][1]["stable"].get<bool>());
+  EXPECT_TRUE(j["orbits"][2]["stable"].get<bool>());
+  const double period = 2 * M_PI / 0.97;
+  for (const auto& orbit : j["orbits"]) {
+    // Liouville: |mu_1 mu_2| = exp(-2 zeta T) for an orbit in contact.
+    const std::complex<double> m1(orbit["multipliers"][0][0], orbit["multipliers"][0][1]);
+    const std::complex<double> m2(orbit["multipliers"][1][0], orbit["multipliers"][1][1]);
+    EXPECT_NEAR(std::abs(m1 * m2), std::exp(-2 * 0.005 * period), 1e-9);
+  }
+  // The small stable orbit against the CVODE steady state reached from rest (independent:
+  // time integration to 1e-9): 1e-7.
+  const Result steady = RunCli("simulate --sigma 0.013 --zeta 0.005 --omega 0.97 --steady-state --json");
+  ASSERT_EQ(steady.status, 0) << steady.err;
+  const nlohmann::json s = nlohmann::json::parse(steady.out);
+  EXPECT_NEAR(j["orbits"][0]["eta_min"].get<double>(), s["eta_min"].get<double>(), 1e-7);
+  EXPECT_NEAR(j["orbits"][0]["eta_max"].get<double>(), s["eta_max"].get<double>(), 1e-7);
+  EXPECT_NEAR(j["orbits"][0]["ft_rms"].get<double>(), s["ft_rms"].get<double>(), 1e-7);
 }
 
 TEST(Cli, DefaultRunsArePaperRig) {

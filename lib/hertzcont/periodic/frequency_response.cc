@@ -194,4 +194,49 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
   return response;
 }
 
+std::vector<ResponsePoint> HertzSteadyStatesAt(double sigma, double zeta, double omega,
+                                               const FrequencyResponseOptions& options,
+                                               int* failures) {
+  std::string why;
+  RequireArgument(CheckField(std::isfinite(omega) && omega > options.omega_min &&
+                                 omega < options.omega_max,
+                             "omega", omega, "lie inside (omega_min, omega_max)", &why),
+                  why);
+  FrequencyResponseOptions trace = options;
+  trace.method = PeriodicMethod::kShooting;
+  trace.stability = false;
+  const FrequencyResponse curve = HertzFrequencyResponse(sigma, zeta, trace);
+  const HertzContact model(zeta);
+  const Shooting problem(model, HertzContact::Load(sigma, 0.0), options.shooting);
+  std::vector<ResponsePoint> orbits;
+  int failed = 0;
+  for (size_t i = 0; i + 1 < curve.points.size(); ++i) {
+    const ResponsePoint& a = curve.points[i];
+    const ResponsePoint& b = curve.points[i + 1];
+    if ((a.omega - omega) * (b.omega - omega) > 0.0 || a.omega == b.omega) continue;
+    if (b.omega == omega && i + 2 < curve.points.size()) continue;  // counted with the next segment
+    const double x = (omega - a.omega) / (b.omega - a.omega);
+    Vector u = (1.0 - x) * a.harmonics + x * b.harmonics;
+    if (!SolveAtFixedLambda(problem, omega, &u, options.continuation)) {
+      ++failed;
+      continue;
+    }
+    ResponsePoint point;
+    point.omega = omega;
+    point.orbit = SummaryOf(model, problem.Analyse(u, omega));
+    point.contact_loss = point.orbit.min_gap <= 0.0;
+    point.harmonics = u;
+    point.multipliers = problem.FloquetMultipliers(u, omega);
+    const double period = 2.0 * std::numbers::pi / omega;
+    for (const auto& m : point.multipliers) point.exponents.push_back(std::log(m) / period);
+    point.stable = !point.multipliers.empty() && std::abs(point.multipliers.front()) < 1.0;
+    orbits.push_back(std::move(point));
+  }
+  std::sort(orbits.begin(), orbits.end(), [](const auto& p, const auto& q) {
+    return p.orbit.eta_max - p.orbit.eta_min < q.orbit.eta_max - q.orbit.eta_min;
+  });
+  if (failures != nullptr) *failures = failed;
+  return orbits;
+}
+
 }  // namespace hertzcont

@@ -67,6 +67,15 @@ struct FrequencyResponse {
   std::string BriefReport() const;
 };
 
+/// Every periodic orbit at one frequency: the curve on [options.omega_min, options.omega_max]
+/// (which must contain omega) is traced by shooting, each crossing of omega is solved at fixed
+/// omega, and each orbit comes with its Floquet multipliers. By increasing amplitude. Throws
+/// std::invalid_argument on bad input; orbits that do not converge are left out and counted
+/// in *failures (if non-null).
+std::vector<ResponsePoint> HertzSteadyStatesAt(double sigma, double zeta, double omega,
+                                               const FrequencyResponseOptions& options = {},
+                                               int* failures = nullptr);
+
 /// The curve of eta'' + 2 zeta eta' + F(eta) = 1 + sigma cos(omega tau) on
 /// [omega_min, omega_max]. Throws std::invalid_argument on bad sigma, zeta or options.
 FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
