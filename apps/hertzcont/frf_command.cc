@@ -20,6 +20,13 @@ nlohmann::json OrbitJson(const OrbitSummary& o) {
           {"harmonics", o.harmonics}, {"truncation_estimate", o.truncation_estimate}};
 }
 
+// Floquet multipliers as [re, im] pairs.
+nlohmann::json MultipliersJson(const std::vector<std::complex<double>>& multipliers) {
+  nlohmann::json m = nlohmann::json::array();
+  for (const auto& mu : multipliers) m.push_back({mu.real(), mu.imag()});
+  return m;
+}
+
 nlohmann::json EventJson(const ResponseEvent& e, const RigScales& rig) {
   nlohmann::json j = OrbitJson(e.orbit);
   j["type"] = e.type;
@@ -210,9 +217,7 @@ class FrfCommand final : public ResponseCommandBase {
       j["contact_loss"] = p.contact_loss;
       if (!p.multipliers.empty()) {
         j["stable"] = p.stable;
-        nlohmann::json m = nlohmann::json::array();
-        for (const auto& mu : p.multipliers) m.push_back({mu.real(), mu.imag()});
-        j["multipliers"] = m;
+        j["multipliers"] = MultipliersJson(p.multipliers);
       }
       points.push_back(j);
     }
@@ -378,9 +383,7 @@ class FloquetCommand final : public ResponseCommandBase {
         nlohmann::json j = OrbitJson(p.orbit);
         j["stable"] = p.stable;
         j["state"] = {p.harmonics[0], p.harmonics[1]};
-        nlohmann::json m = nlohmann::json::array();
-        for (const auto& mu : p.multipliers) m.push_back({mu.real(), mu.imag()});
-        j["multipliers"] = m;
+        j["multipliers"] = MultipliersJson(p.multipliers);
         list.push_back(j);
       }
       PrintJson({{"sigma", sigma}, {"zeta", zeta}, {"omega", omega_}, {"method", "shooting"},

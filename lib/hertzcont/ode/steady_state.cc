@@ -29,6 +29,19 @@ double StateDistance(const OscillatorState& a, const OscillatorState& b) {
   return std::max((a.q - b.q).lpNorm<Eigen::Infinity>(), (a.v - b.v).lpNorm<Eigen::Infinity>());
 }
 
+// Validates the inputs of a period analysis and sets up an empty response for the load.
+PeriodicResponse NewResponse(const HarmonicLoad& load, const SteadyStateOptions& options,
+                             const char* caller) {
+  RequireValid(options, "SteadyStateOptions");
+  RequireArgument(std::isfinite(load.omega) && load.omega > 0.0,
+                  std::string(caller) + ": omega = " + FormatValue(load.omega) + " must be > 0");
+  PeriodicResponse r;
+  r.omega = load.omega;
+  r.period = 2.0 * std::numbers::pi / load.omega;
+  r.summary.message.clear();
+  return r;
+}
+
 }  // namespace
 
 bool SteadyStateOptions::IsValid(std::string* why) const {
@@ -57,15 +70,9 @@ PeriodicResponse FindSteadyState(const Oscillator& model, const HarmonicLoad& lo
                                  const Vector& q, const Vector& v,
                                  const SteadyStateOptions& options,
                                  const SteadyStateProgress& progress) {
-  RequireValid(options, "SteadyStateOptions");
-  RequireArgument(std::isfinite(load.omega) && load.omega > 0.0,
-                  "FindSteadyState: omega = " + FormatValue(load.omega) + " must be > 0");
   const auto start_time = std::chrono::steady_clock::now();
-  PeriodicResponse r;
-  r.omega = load.omega;
-  r.period = 2.0 * std::numbers::pi / load.omega;
+  PeriodicResponse r = NewResponse(load, options, "FindSteadyState");
   SteadyStateSummary& summary = r.summary;
-  summary.message.clear();
 
   TimeIntegrator integrator(model, load, options.integrator);
   integrator.Reset(0.0, q, v);
@@ -123,14 +130,8 @@ PeriodicResponse FindSteadyState(const Oscillator& model, const HarmonicLoad& lo
 
 PeriodicResponse AnalysePeriod(const Oscillator& model, const HarmonicLoad& load,
                                const OscillatorState& start, const SteadyStateOptions& options) {
-  RequireValid(options, "SteadyStateOptions");
-  RequireArgument(std::isfinite(load.omega) && load.omega > 0.0,
-                  "AnalysePeriod: omega = " + FormatValue(load.omega) + " must be > 0");
-  PeriodicResponse r;
-  r.omega = load.omega;
-  r.period = 2.0 * std::numbers::pi / load.omega;
+  PeriodicResponse r = NewResponse(load, options, "AnalysePeriod");
   SteadyStateSummary& summary = r.summary;
-  summary.message.clear();
   TimeIntegrator integrator(model, load, options.integrator);
   integrator.Reset(start.tau, start.q, start.v);
   const auto finish = [&](SteadyStateTermination t) {

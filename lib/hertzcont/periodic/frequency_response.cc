@@ -106,6 +106,16 @@ ResponsePoint BasePoint(const BranchPoint& p, const OrbitSummary& orbit) {
   return point;
 }
 
+// Multipliers of a shooting orbit, its exponents log(mu) / T, and its stability.
+void AddShootingStability(const Shooting& problem, const Vector& u, double omega,
+                          ResponsePoint* point) {
+  point->multipliers = problem.FloquetMultipliers(u, omega);
+  const double period = 2.0 * std::numbers::pi / omega;
+  for (const auto& m : point->multipliers) point->exponents.push_back(std::log(m) / period);
+  point->stable = !point->multipliers.empty() &&
+                  std::abs(point->multipliers.front()) < 1.0 + kStabilityMargin;
+}
+
 OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
   OrbitSummary s;
   s.eta_min = r.q0_min;
@@ -156,12 +166,7 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
     };
     for (const BranchPoint& p : branch.points) {
       ResponsePoint point = BasePoint(p, summarize(p));
-      if (options.stability) {
-        point.multipliers = problem.FloquetMultipliers(p.u, p.lambda);
-        const double period = 2.0 * std::numbers::pi / p.lambda;
-        for (const auto& m : point.multipliers) point.exponents.push_back(std::log(m) / period);
-        point.stable = !point.multipliers.empty() && std::abs(point.multipliers.front()) < 1.0 + kStabilityMargin;
-      }
+      if (options.stability) AddShootingStability(problem, p.u, p.lambda, &point);
       response.points.push_back(std::move(point));
     }
     AssembleEvents(branch, summarize, &response);
@@ -226,10 +231,7 @@ std::vector<ResponsePoint> HertzSteadyStatesAt(double sigma, double zeta, double
     point.orbit = SummaryOf(model, problem.Analyse(u, omega));
     point.contact_loss = point.orbit.min_gap <= 0.0;
     point.harmonics = u;
-    point.multipliers = problem.FloquetMultipliers(u, omega);
-    const double period = 2.0 * std::numbers::pi / omega;
-    for (const auto& m : point.multipliers) point.exponents.push_back(std::log(m) / period);
-    point.stable = !point.multipliers.empty() && std::abs(point.multipliers.front()) < 1.0;
+    AddShootingStability(problem, u, omega, &point);
     orbits.push_back(std::move(point));
   }
   std::sort(orbits.begin(), orbits.end(), [](const auto& p, const auto& q) {
