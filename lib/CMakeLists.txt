@@ -17,6 +17,8 @@ add_library(hertzcont
   hertzcont/periodic/harmonic_balance.cc
   hertzcont/periodic/frequency_response.cc
   hertzcont/periodic/shooting.cc
+  hertzcont/periodic/two_parameter.cc
+  hertzcont/periodic/contact_loss.cc
   hertzcont/io/frequency_response_io.cc
   hertzcont/sweep/stepped_sine_sweep.cc
 )
@@ -25,7 +27,7 @@ target_include_directories(hertzcont PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(hertzcont
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
           PkgConfig::FFTW3 $<BUILD_INTERFACE:hertzcont_warnings>)
 target_compile_features(hertzcont PUBLIC cxx_std_20)

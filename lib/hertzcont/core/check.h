@@ -23,4 +23,13 @@ void RequireValid(const Options& options, std::string_view context) {
   if (!options.IsValid(&why)) RequireArgument(false, std::string(context) + ": " + why);
 }
 
+/// Validates a nested options struct: on failure *why becomes "<name>.<its reason>".
+template <typename Options>
+bool CheckNested(const Options& options, std::string_view name, std::string* why) {
+  std::string sub;
+  if (options.IsValid(&sub)) return true;
+  if (why != nullptr) *why = std::string(name) + "." + sub;
+  return false;
+}
+
 }  // namespace hertzcont

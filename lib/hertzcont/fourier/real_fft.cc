@@ -2,11 +2,21 @@
 
 #include <fftw3.h>
 
+#include <mutex>
 #include <string>
 
 #include "hertzcont/core/check.h"
 
 namespace hertzcont {
+
+namespace {
+// FFTW's planner (plan creation and destruction) is not thread-safe: it keeps process-wide
+// state of its own (FFTW manual, 5.4). Executing plans is, so only planning is serialised.
+std::mutex& PlannerMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+}  // namespace
 
 struct RealFft::Plans {
   int n;
@@ -19,10 +29,15 @@ struct RealFft::Plans {
       : n(size),
         real(fftw_alloc_real(static_cast<size_t>(size))),
         spectrum(fftw_alloc_complex(static_cast<size_t>(size / 2 + 1))),
-        // FFTW_ESTIMATE: planning cost matters at start-up (a whole jumps run is ~1 ms).
-        forward(fftw_plan_dft_r2c_1d(size, real, spectrum, FFTW_ESTIMATE)),
-        backward(fftw_plan_dft_c2r_1d(size, spectrum, real, FFTW_ESTIMATE)) {}
+        forward(nullptr),
+        backward(nullptr) {
+    const std::lock_guard<std::mutex> lock(PlannerMutex());
+    // FFTW_ESTIMATE: planning cost matters at start-up (a whole jumps run is ~1 ms).
+    forward = fftw_plan_dft_r2c_1d(size, real, spectrum, FFTW_ESTIMATE);
+    backward = fftw_plan_dft_c2r_1d(size, spectrum, real, FFTW_ESTIMATE);
+  }
   ~Plans() {
+    const std::lock_guard<std::mutex> lock(PlannerMutex());
     fftw_destroy_plan(backward);
     fftw_destroy_plan(forward);
     fftw_free(spectrum);

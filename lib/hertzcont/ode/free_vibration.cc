@@ -3,8 +3,10 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "hertzcont/core/check.h"
+#include "hertzcont/fourier/harmonic_analyzer.h"
 #include "hertzcont/model/hertz_contact.h"
 #include "hertzcont/ode/time_integrator.h"
 
@@ -38,6 +40,34 @@ BackbonePoint IntegratedBackbone(double alpha, const IntegratorOptions& options)
   point.nodes = static_cast<int>(integrator.num_steps());
   point.converged = true;
   return point;
+}
+
+double GrazingFreeOrbit::sigma_star_per_zeta() const {
+  return 2.0 * dissipation / (std::numbers::pi * fundamental);
+}
+
+GrazingFreeOrbit MeasureGrazingFreeOrbit(const IntegratorOptions& options) {
+  const BackbonePoint backbone = IntegratedBackbone(1.5, options);
+  const HertzContact model(0.0);
+  TimeIntegrator integrator(model, HertzContact::Load(0.0, 1.0), options);
+  // From the maximum, well inside contact: the samples then avoid the grazing point itself.
+  integrator.Reset(0.0, Vector::Constant(1, backbone.eta_max), Vector::Zero(1));
+  constexpr int kSamples = 4096;
+  std::vector<double> eta(kSamples);
+  double sum_v2 = 0.0;
+  for (int j = 0; j < kSamples; ++j) {
+    const double tau = backbone.period * j / kSamples;
+    if (j > 0 && integrator.Advance(tau) == AdvanceStatus::kFailed) {
+      throw std::runtime_error("MeasureGrazingFreeOrbit: " + integrator.message());
+    }
+    eta[static_cast<size_t>(j)] = integrator.state().q[0];
+    sum_v2 += integrator.state().v[0] * integrator.state().v[0];
+  }
+  GrazingFreeOrbit orbit;
+  orbit.omega0 = backbone.omega0;
+  orbit.fundamental = HarmonicAnalyzer(kSamples).Analyze(eta, 1).Amplitude(1);
+  orbit.dissipation = sum_v2 * backbone.period / kSamples;
+  return orbit;
 }
 
 }  // namespace hertzcont

@@ -21,7 +21,7 @@ MonodromyResult Monodromy(const Oscillator& model, const HarmonicLoad& load, con
   const double period = 2.0 * std::numbers::pi / load.omega;
   const VariationalResult flow =
       IntegrateVariational(model, load, model.StateAt(q0, v0), x0, 0.0, period,
-                           LoadParameter::kNone, Vector(), options, /*stop_at_switch=*/true);
+                           LoadSensitivity::kNone, Vector(), options, /*stop_at_switch=*/true);
   MonodromyResult result;
   if (!flow.ok) {
     result.message = flow.message;

@@ -45,12 +45,8 @@ PeriodicResponse NewResponse(const HarmonicLoad& load, const SteadyStateOptions&
 }  // namespace
 
 bool SteadyStateOptions::IsValid(std::string* why) const {
-  std::string sub;
-  if (!integrator.IsValid(&sub)) {
-    if (why != nullptr) *why = "integrator." + sub;
-    return false;
-  }
-  return CheckField(tolerance > 0.0 && tolerance < 1e-2, "tolerance", tolerance,
+  return CheckNested(integrator, "integrator", why) &&
+         CheckField(tolerance > 0.0 && tolerance < 1e-2, "tolerance", tolerance,
                     "lie in (0, 1e-2)", why) &&
          CheckField(max_periods >= 2, "max_periods", max_periods, "be >= 2", why) &&
          CheckField(samples_per_period >= 8, "samples_per_period", samples_per_period, "be >= 8",
@@ -170,7 +166,7 @@ PeriodicResponse AnalysePeriod(const Oscillator& model, const HarmonicLoad& load
   r.force_harmonics = analyzer.Analyze(r.force0, options.num_harmonics);
 
   // Extrema: from the sample before the extreme sample, integrate to where q0' changes sign.
-  const auto locate = [&](int k, int direction) {
+  const auto locate = [&](int k, int direction, double* tau) {
     const int from = (k - 1 + n) % n;
     const double t_from = r.start.tau + from * r.period / n;
     // Re-integrate from the period start to the bracket start (exactness over speed: it is one
@@ -181,16 +177,20 @@ PeriodicResponse AnalysePeriod(const Oscillator& model, const HarmonicLoad& load
                        direction};
     const double t_limit = t_from + 3.0 * r.period / n;
     double best = r.q0[static_cast<size_t>(k)];
+    *tau = r.tau[static_cast<size_t>(k)];
     if (integrator.Advance(t_limit, nullptr, &stop) == AdvanceStatus::kStopped) {
       const double located = integrator.state().q[0];
-      best = direction > 0 ? std::min(best, located) : std::max(best, located);
+      if (direction > 0 ? located <= best : located >= best) {
+        best = located;
+        *tau = integrator.state().tau;
+      }
     }
     return best;
   };
   const auto min_it = std::min_element(r.q0.begin(), r.q0.end());
   const auto max_it = std::max_element(r.q0.begin(), r.q0.end());
-  r.q0_min = locate(static_cast<int>(min_it - r.q0.begin()), +1);
-  r.q0_max = locate(static_cast<int>(max_it - r.q0.begin()), -1);
+  r.q0_min = locate(static_cast<int>(min_it - r.q0.begin()), +1, &r.tau_min);
+  r.q0_max = locate(static_cast<int>(max_it - r.q0.begin()), -1, &r.tau_max);
   finish(SteadyStateTermination::kConverged);
   return r;
 }

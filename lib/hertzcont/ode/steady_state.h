@@ -47,6 +47,7 @@ struct PeriodicResponse {
   std::vector<double> tau;               ///< sample times, start.tau + j period / N
   std::vector<double> q0, v0, force0;    ///< q[0], q'[0] and f[0] (the contact load) at tau
   double q0_min{}, q0_max{};             ///< extrema of q[0], located to integrator accuracy
+  double tau_min{}, tau_max{};           ///< where they are reached
   Harmonics q0_harmonics;                ///< harmonics of q[0] (phase omega (tau - start.tau))
   Harmonics force_harmonics;             ///< harmonics of f[0]; its rms_fluctuation is ft_rms
   std::vector<SwitchEvent> switches;     ///< contact switches in the analysed period

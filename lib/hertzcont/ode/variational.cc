@@ -8,12 +8,12 @@
 namespace hertzcont {
 namespace {
 
-// y = (x, Phi, psi): x' = F(x, t), Phi' = A Phi, psi' = A psi + dF/dlambda, A = dF/dx.
+// y = (x, Phi, psi): x' = F(x, t), Phi' = A Phi, psi' = A psi + dF/d(omega, scale), A = dF/dx.
 struct System {
   const Oscillator& model;
   const HarmonicLoad& load;
   ContactState state;
-  LoadParameter parameter;
+  LoadSensitivity sensitivity;
   const Vector& unit_amplitude;
   Matrix mass_inverse;
   int n;
@@ -45,14 +45,14 @@ struct System {
       }
       const Eigen::Map<const Matrix> phi(y + n2, n2, n2);
       Eigen::Map<Matrix>(out + n2, n2, n2).noalias() = self->a * phi;
-      const Eigen::Map<const Vector> psi(y + n2 + n2 * n2, n2);
-      Eigen::Map<Vector> psi_dot(out + n2 + n2 * n2, n2);
-      psi_dot.noalias() = self->a * psi;
-      if (self->parameter != LoadParameter::kNone) {
-        const bool omega = self->parameter == LoadParameter::kOmega;
-        self->dg = (omega ? -t * std::sin(w * t) : std::cos(w * t)) *
-                   (omega ? self->load.amplitude : self->unit_amplitude);
-        psi_dot.tail(n).noalias() += self->mass_inverse * self->dg;
+      if (self->sensitivity == LoadSensitivity::kOmegaAndScale) {
+        const Eigen::Map<const Matrix> psi(y + n2 + n2 * n2, n2, 2);
+        Eigen::Map<Matrix> psi_dot(out + n2 + n2 * n2, n2, 2);
+        psi_dot.noalias() = self->a * psi;
+        self->dg = -t * std::sin(w * t) * self->load.amplitude;
+        psi_dot.col(0).tail(n).noalias() += self->mass_inverse * self->dg;
+        self->dg = std::cos(w * t) * self->unit_amplitude;
+        psi_dot.col(1).tail(n).noalias() += self->mass_inverse * self->dg;
       }
       return 0;
     } catch (...) {
@@ -74,21 +74,22 @@ struct System {
 
 VariationalResult IntegrateVariational(const Oscillator& model, const HarmonicLoad& load,
                                        ContactState s, const Vector& x0, double t0, double t1,
-                                       LoadParameter parameter, const Vector& unit_amplitude,
+                                       LoadSensitivity sensitivity, const Vector& unit_amplitude,
                                        const IntegratorOptions& options, bool stop_at_switch) {
   const int n = model.num_dofs(), n2 = 2 * n;
-  System system{model, load, s, parameter, unit_amplitude,
+  System system{model, load, s, sensitivity, unit_amplitude,
                 Eigen::LLT<Matrix>(model.MassMatrix()).solve(Matrix::Identity(n, n)), n,
                 Vector(n), Vector(n), Vector(n), Vector(n), Vector(n), Vector(n),
                 Matrix(n, n), Matrix(n, n), Matrix(n2, n2), Vector()};
   VariationalResult result;
   result.t_end = t1;
-  const int size = n2 + n2 * n2 + n2;
+  const int columns = sensitivity == LoadSensitivity::kOmegaAndScale ? 2 : 0;
+  const int size = n2 + n2 * n2 + n2 * columns;
   detail::CvodeHandle cvode(size, options.method);
   double* y = cvode.data();
   Eigen::Map<Vector>(y, n2) = x0;
   Eigen::Map<Matrix>(y + n2, n2, n2).setIdentity();
-  Eigen::Map<Vector>(y + n2 + n2 * n2, n2).setZero();
+  Eigen::Map<Matrix>(y + n2 + n2 * n2, n2, columns).setZero();
   if (t1 > t0) {
     using detail::CvodeHandle;
     void* mem = cvode.memory();
@@ -118,7 +119,8 @@ VariationalResult IntegrateVariational(const Oscillator& model, const HarmonicLo
   result.ok = true;
   result.x = Eigen::Map<const Vector>(y, n2);
   result.phi = Eigen::Map<const Matrix>(y + n2, n2, n2);
-  result.psi = Eigen::Map<const Vector>(y + n2 + n2 * n2, n2);
+  result.psi = columns > 0 ? Matrix(Eigen::Map<const Matrix>(y + n2 + n2 * n2, n2, columns))
+                           : Matrix::Zero(n2, 2);
   return result;
 }
 

@@ -1,8 +1,8 @@
 #pragma once
 /// One contact phase of an Oscillator with its sensitivities, by CVODE on the variational
-/// equations: x = (q, q'), Phi = dx/dx(t0), and optionally psi = dx/dlambda for a parameter
-/// lambda of the load. The contact state is held fixed; the integration can stop where a gap
-/// changes sign.
+/// equations: x = (q, q'), Phi = dx/dx(t0), and optionally psi = dx/d(omega, scale) for the
+/// two parameters of the load. The contact state is held fixed; the integration can stop where
+/// a gap changes sign.
 #include <string>
 
 #include "hertzcont/model/oscillator.h"
@@ -10,12 +10,9 @@
 
 namespace hertzcont {
 
-/// Which load parameter psi differentiates: g = mean + scale amplitude cos(omega t).
-enum class LoadParameter {
-  kNone,
-  kOmega,   ///< dg/domega = -t sin(omega t) load.amplitude
-  kScale,   ///< dg/dscale = cos(omega t) unit_amplitude
-};
+/// Whether psi is integrated. The load is g = mean + scale unit_amplitude cos(omega t), so
+/// dg/domega = -t sin(omega t) load.amplitude and dg/dscale = cos(omega t) unit_amplitude.
+enum class LoadSensitivity { kNone, kOmegaAndScale };
 
 struct VariationalResult {
   bool ok{};
@@ -24,13 +21,13 @@ struct VariationalResult {
   double t_end{};
   Vector x;    ///< state at t_end
   Matrix phi;  ///< 2n x 2n
-  Vector psi;  ///< 2n (zero for kNone)
+  Matrix psi;  ///< 2n x 2: columns d/domega and d/dscale (zero for kNone)
 };
 
 /// Integrates from (t0, x0) to t1 with contact state s fixed.
 VariationalResult IntegrateVariational(const Oscillator& model, const HarmonicLoad& load,
                                        ContactState s, const Vector& x0, double t0, double t1,
-                                       LoadParameter parameter, const Vector& unit_amplitude,
+                                       LoadSensitivity sensitivity, const Vector& unit_amplitude,
                                        const IntegratorOptions& options, bool stop_at_switch);
 
 }  // namespace hertzcont

@@ -19,16 +19,10 @@ constexpr double kStabilityMargin = 1e-9;
 }  // namespace
 
 bool FrequencyResponseOptions::IsValid(std::string* why) const {
-  std::string sub;
-  if (!harmonic_balance.IsValid(&sub)) {
-    if (why != nullptr) *why = "harmonic_balance." + sub;
-    return false;
-  }
-  if (!continuation.IsValid(&sub)) {
-    if (why != nullptr) *why = "continuation." + sub;
-    return false;
-  }
-  return CheckField(std::isfinite(omega_min) && omega_min > 0.0, "omega_min", omega_min,
+  return CheckNested(harmonic_balance, "harmonic_balance", why) &&
+         CheckNested(shooting, "shooting", why) &&
+         CheckNested(continuation, "continuation", why) &&
+         CheckField(std::isfinite(omega_min) && omega_min > 0.0, "omega_min", omega_min,
                     "be > 0", why) &&
          CheckField(std::isfinite(omega_max) && omega_max > omega_min, "omega_max", omega_max,
                     "be > omega_min", why);
@@ -116,6 +110,8 @@ void AddShootingStability(const Shooting& problem, const Vector& u, double omega
                   std::abs(point->multipliers.front()) < 1.0 + kStabilityMargin;
 }
 
+}  // namespace
+
 OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
   OrbitSummary s;
   s.eta_min = r.q0_min;
@@ -130,8 +126,6 @@ OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
   s.harmonics = 0;
   return s;
 }
-
-}  // namespace
 
 FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
                                          const FrequencyResponseOptions& options,

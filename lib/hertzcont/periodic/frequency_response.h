@@ -67,6 +67,9 @@ struct FrequencyResponse {
   std::string BriefReport() const;
 };
 
+/// SPEC.md's orbit quantities from one analysed period (shooting's orbits; no truncation).
+OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r);
+
 /// Every periodic orbit at one frequency: the curve on [options.omega_min, options.omega_max]
 /// (which must contain omega) is traced by shooting, each crossing of omega is solved at fixed
 /// omega, and each orbit comes with its Floquet multipliers. By increasing amplitude. Throws

@@ -155,16 +155,42 @@ void HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians)
   }
 }
 
+double HarmonicBalance::ScaleAt(double lambda) const {
+  return parameter_ == Parameter::kForcingScale ? lambda : 1.0;
+}
+
 bool HarmonicBalance::Evaluate(const Vector& u, double lambda, Vector* residual,
                                Matrix* jacobian_u, Vector* jacobian_lambda) const {
+  const bool omega_parameter = parameter_ == Parameter::kOmega;
+  return EvaluateParts(u, OmegaAt(lambda), ScaleAt(lambda), residual, jacobian_u,
+                       omega_parameter ? jacobian_lambda : nullptr,
+                       omega_parameter ? nullptr : jacobian_lambda);
+}
+
+bool HarmonicBalance::EvaluateAt(const Vector& u, double omega, double scale, Vector* residual,
+                                 Matrix* jacobian_u, Matrix* jacobian_p) const {
+  Vector d_omega, d_scale;
+  const bool want = jacobian_p != nullptr;
+  if (!EvaluateParts(u, omega, scale, residual, jacobian_u, want ? &d_omega : nullptr,
+                     want ? &d_scale : nullptr)) {
+    return false;
+  }
+  if (want) {
+    jacobian_p->resize(u.size(), 2);
+    jacobian_p->col(0) = d_omega;
+    jacobian_p->col(1) = d_scale;
+  }
+  return true;
+}
+
+bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
+                                    Vector* residual, Matrix* jacobian_u, Vector* d_omega,
+                                    Vector* d_scale) const {
   Work& w = *work_;
   const int m = w.m;
   const int size = n_ * m;
-  if (u.size() != size) return false;
-  const double omega = OmegaAt(lambda);
-  const double scale = parameter_ == Parameter::kForcingScale ? lambda : 1.0;
-  const bool need_lambda = jacobian_lambda != nullptr && parameter_ == Parameter::kOmega;
-  Sample(u, omega, jacobian_u != nullptr || need_lambda);
+  if (u.size() != size || !(omega > 0.0)) return false;
+  Sample(u, omega, jacobian_u != nullptr || d_omega != nullptr);
   RealFft& fft = *ffts_.at(samples_);
   auto spectrum = fft.spectrum();
   auto real = fft.real();
@@ -205,15 +231,14 @@ bool HarmonicBalance::Evaluate(const Vector& u, double lambda, Vector* residual,
     if (!residual->allFinite()) return false;
   }
 
-  if (jacobian_lambda != nullptr) {
-    jacobian_lambda->resize(size);
+  if (d_scale != nullptr) {
+    d_scale->setZero(size);
+    for (int d = 0; d < n_; ++d) (*d_scale)[d * m + A(1)] = -load_.amplitude[d];
+  }
+  if (d_omega != nullptr) {
+    d_omega->resize(size);
     for (int d = 0; d < n_; ++d) {
-      double* r = jacobian_lambda->data() + d * m;
-      if (parameter_ == Parameter::kForcingScale) {
-        std::fill(r, r + m, 0.0);
-        r[A(1)] = -load_.amplitude[d];
-        continue;
-      }
+      double* r = d_omega->data() + d * m;
       // d/d omega of f(q, omega q_phi) is (df/dv) q_phi.
       for (int j = 0; j < samples_; ++j) {
         double s = 0.0;
@@ -370,7 +395,38 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   return s;
 }
 
-double HarmonicBalance::MinGap(const Vector& u) const {
+double HarmonicBalance::MinGap(const Vector& u) const { return MinGap(u, nullptr, nullptr); }
+
+bool HarmonicBalance::LeastGapAt(const Vector& u, double /*omega*/, double /*scale*/,
+                                 double* gap, Vector* gradient_u, Vector* gradient_p) const {
+  if (model_.num_contacts() == 0 || u.size() != num_unknowns()) return false;
+  double phi = 0.0;
+  int contact = 0;
+  *gap = MinGap(u, &phi, &contact);
+  if (!std::isfinite(*gap)) return false;
+  // Envelope theorem: at the minimum d gap / d phi = 0, so the gradient is the gap's gradient
+  // at the located phase. The series is in phase, hence no dependence on omega or the scale.
+  Vector q(n_), gaps;
+  Matrix grad;
+  for (int d = 0; d < n_; ++d) q[d] = SeriesValue(u, d, phi);
+  model_.Gaps(q, &gaps, &grad);
+  const int m = 2 * harmonics_ + 1;
+  gradient_u->setZero(num_unknowns());
+  for (int d = 0; d < n_; ++d) {
+    const double g = grad(contact, d);
+    if (g == 0.0) continue;
+    double* row = gradient_u->data() + d * m;
+    row[0] = g;
+    for (int k = 1; k <= harmonics_; ++k) {
+      row[A(k)] = g * std::cos(k * phi);
+      row[B(k)] = g * std::sin(k * phi);
+    }
+  }
+  gradient_p->setZero(2);
+  return true;
+}
+
+double HarmonicBalance::MinGap(const Vector& u, double* phase, int* contact) const {
   if (model_.num_contacts() == 0) return INFINITY;
   SamplePositions(u);
   Work& w = *work_;
@@ -407,7 +463,12 @@ double HarmonicBalance::MinGap(const Vector& u) const {
     }
     for (int d = 0; d < n_; ++d) q[d] = SeriesValue(u, d, phi);
     model_.Gaps(q, &gap, nullptr);
-    min_gap = std::min({min_gap, gap[i], best_gap});
+    const double located = std::min(gap[i], best_gap);
+    if (located < min_gap) {
+      min_gap = located;
+      if (phase != nullptr) *phase = gap[i] <= best_gap ? phi : best * spacing;
+      if (contact != nullptr) *contact = i;
+    }
   }
   return min_gap;
 }
@@ -472,7 +533,7 @@ Vector HarmonicBalance::Remap(const Vector& v) const {
 Vector HarmonicBalance::LinearGuess(const Vector& q_static, double lambda) const {
   RequireArgument(q_static.size() == n_, "LinearGuess: q_static has the wrong size");
   const double omega = OmegaAt(lambda);
-  const double scale = parameter_ == Parameter::kForcingScale ? lambda : 1.0;
+  const double scale = ScaleAt(lambda);
   Vector f;
   Matrix k, c;
   model_.NaturalForce(q_static, Vector::Zero(n_), &f, &k, &c);

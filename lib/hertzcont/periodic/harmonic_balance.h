@@ -13,6 +13,7 @@
 #include "hertzcont/continuation/continuation_problem.h"
 #include "hertzcont/fourier/real_fft.h"
 #include "hertzcont/model/oscillator.h"
+#include "hertzcont/periodic/two_parameter.h"
 
 namespace hertzcont {
 
@@ -50,7 +51,7 @@ struct OrbitSummary {
   int harmonics{};
 };
 
-class HarmonicBalance final : public ContinuationProblem {
+class HarmonicBalance final : public ContinuationProblem, public TwoParameterPeriodic {
  public:
   enum class Parameter {
     kOmega,         ///< lambda = omega; load.omega is ignored
@@ -73,6 +74,15 @@ class HarmonicBalance final : public ContinuationProblem {
   bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
                 Vector* jacobian_lambda) const override;
 
+  /// The residual at (omega, scale) regardless of the continuation parameter.
+  bool EvaluateAt(const Vector& u, double omega, double scale, Vector* residual,
+                  Matrix* jacobian_u, Matrix* jacobian_p) const override;
+  /// Located on the series; its gradient in (omega, scale) is zero (the series is in phase).
+  bool LeastGapAt(const Vector& u, double omega, double scale, double* gap, Vector* gradient_u,
+                  Vector* gradient_p) const override;
+  bool AdaptOrbit(const Vector& u, AdaptPurpose purpose) override { return Adapt(u, 0.0, purpose); }
+  Vector RemapOrbit(const Vector& v) const override { return Remap(v); }
+
   /// Monitors: 0 the smallest gap over the orbit (contacts only), then the largest real part
   /// of the Floquet exponents (when hill_harmonics > 0).
   int num_monitors() const override;
@@ -88,6 +98,7 @@ class HarmonicBalance final : public ContinuationProblem {
   Vector LinearGuess(const Vector& q_static, double lambda) const;
   /// Frequency and forcing at a given lambda.
   double OmegaAt(double lambda) const;
+  double ScaleAt(double lambda) const;
   /// The orbit's summary quantities.
   OrbitSummary Summarize(const Vector& u, double lambda) const;
   /// Floquet exponents by Hill's method: the 2 n eigenvalues of the Hill matrix with the
@@ -105,8 +116,12 @@ class HarmonicBalance final : public ContinuationProblem {
   // Fills the q samples only.
   void SamplePositions(const Vector& u) const;
   double Refine(const Vector& u, int dof, double phi, int direction) const;
-  // Smallest gap over the orbit, located on the series (needs positions only).
+  bool EvaluateParts(const Vector& u, double omega, double scale, Vector* residual,
+                     Matrix* jacobian_u, Vector* d_omega, Vector* d_scale) const;
+  // Smallest gap over the orbit, located on the series (needs positions only), with the phase
+  // and the contact where it is reached.
   double MinGap(const Vector& u) const;
+  double MinGap(const Vector& u, double* phase, int* contact) const;
 
   const Oscillator& model_;
   HarmonicLoad load_;

@@ -11,12 +11,7 @@
 
 namespace hertzcont {
 bool ShootingOptions::IsValid(std::string* why) const {
-  std::string sub;
-  if (!integrator.IsValid(&sub)) {
-    if (why != nullptr) *why = "integrator." + sub;
-    return false;
-  }
-  return true;
+  return CheckNested(integrator, "integrator", why);
 }
 
 Shooting::Shooting(const Oscillator& model, const HarmonicLoad& load,
@@ -42,63 +37,44 @@ double Shooting::OmegaAt(double lambda) const {
 }
 
 HarmonicLoad Shooting::LoadAt(double lambda) const {
+  return LoadAt(OmegaAt(lambda), ScaleAt(lambda));
+}
+
+double Shooting::ScaleAt(double lambda) const {
+  return parameter_ == Parameter::kForcingScale ? lambda : 1.0;
+}
+
+HarmonicLoad Shooting::LoadAt(double omega, double scale) const {
   HarmonicLoad load = load_;
-  if (parameter_ == Parameter::kOmega) {
-    load.omega = lambda;
-  } else {
-    load.amplitude = lambda * load_.amplitude;
-  }
+  load.omega = omega;
+  load.amplitude = scale * load_.amplitude;
   return load;
 }
 
 ShootingFlow Shooting::Flow(const Vector& u, double lambda) const {
+  ShootingFlow flow = FlowTo(u, OmegaAt(lambda), ScaleAt(lambda), 0.0);
+  if (flow.ok) {
+    flow.parameter_sensitivity =
+        flow.load_sensitivity.col(parameter_ == Parameter::kOmega ? 0 : 1);
+  }
+  return flow;
+}
+
+ShootingFlow Shooting::FlowTo(const Vector& u, double omega, double scale, double t_end) const {
   ShootingFlow flow;
   const int n = n_, n2 = 2 * n;
-  const double omega = OmegaAt(lambda);
-  if (!(omega > 0.0) || u.size() != n2) {
-    flow.message = "bad state or omega";
+  if (!(omega > 0.0) || !std::isfinite(scale) || u.size() != n2) {
+    flow.message = "bad state, omega or scale";
     return flow;
   }
   const double period = 2.0 * std::numbers::pi / omega;
-  const HarmonicLoad load = LoadAt(lambda);
-  const bool omega_parameter = parameter_ == Parameter::kOmega;
+  // Over a whole period the end time itself depends on omega: dT/domega = -2 pi / omega^2.
+  const bool whole_period = !(t_end > 0.0);
+  if (whole_period) t_end = period;
+  const HarmonicLoad load = LoadAt(omega, scale);
+  const Vector& unit_amplitude = load_.amplitude;
 
-  // Most orbits never switch: then one variational integration over the period gives the
-  // end state and all sensitivities. It stops at the first switch, if any, and the
-  // segmented path below takes over.
-  const ContactState start_state = model_.StateAt(u.head(n), u.tail(n));
-  if (!(model_.num_contacts() > 0 && model_.IsForceFree(start_state))) {
-    const VariationalResult whole = IntegrateVariational(
-        model_, load, start_state, u, 0.0, period,
-        omega_parameter ? LoadParameter::kOmega : LoadParameter::kScale, load_.amplitude,
-        options_.integrator, /*stop_at_switch=*/true);
-    if (whole.ok && !whole.stopped_at_switch) {
-      flow.end = whole.x;
-      flow.monodromy = whole.phi;
-      flow.parameter_sensitivity = whole.psi;
-      if (omega_parameter) {
-        Vector f;
-        model_.Force(whole.x.head(n), whole.x.tail(n), start_state, &f, nullptr, nullptr);
-        Vector field(n2);
-        field << whole.x.tail(n), mass_inverse_ * (load.At(period) - f);
-        flow.parameter_sensitivity += field * (-2.0 * std::numbers::pi / (omega * omega));
-      }
-      flow.ok = true;
-      return flow;
-    }
-  }
-
-  // The trajectory and its switches, by the tested switching integrator.
-  TimeIntegrator integrator(model_, load, options_.integrator);
-  integrator.Reset(0.0, u.head(n), u.tail(n));
-  if (integrator.Advance(period, &flow.switches) == AdvanceStatus::kFailed) {
-    flow.message = integrator.message();
-    return flow;
-  }
-  flow.end.resize(n2);
-  flow.end << integrator.state().q, integrator.state().v;
-
-  // x' = F(x, t; s) at a state, for the saltation matrices and dT/dlambda.
+  // x' = F(x, t; s) at a state, for the saltation matrices and dT/domega.
   const auto field = [&](const Vector& x, double t, ContactState s) {
     Vector f;
     model_.Force(x.head(n), x.tail(n), s, &f, nullptr, nullptr);
@@ -106,46 +82,74 @@ ShootingFlow Shooting::Flow(const Vector& u, double lambda) const {
     out << x.tail(n), mass_inverse_ * (load.At(t) - f);
     return out;
   };
+  const auto finish = [&](ContactState end_state) {
+    if (whole_period) {
+      flow.load_sensitivity.col(0) +=
+          field(flow.end, t_end, end_state) * (-2.0 * std::numbers::pi / (omega * omega));
+    }
+    flow.ok = true;
+    return flow;
+  };
+
+  // Most orbits never switch: then one variational integration gives the end state and all
+  // sensitivities. It stops at the first switch, if any, and the segmented path takes over.
+  const ContactState start_state = model_.StateAt(u.head(n), u.tail(n));
+  if (!(model_.num_contacts() > 0 && model_.IsForceFree(start_state))) {
+    const VariationalResult whole =
+        IntegrateVariational(model_, load, start_state, u, 0.0, t_end,
+                             LoadSensitivity::kOmegaAndScale, unit_amplitude,
+                             options_.integrator, /*stop_at_switch=*/true);
+    if (whole.ok && !whole.stopped_at_switch) {
+      flow.end = whole.x;
+      flow.monodromy = whole.phi;
+      flow.load_sensitivity = whole.psi;
+      return finish(start_state);
+    }
+  }
+
+  // The trajectory and its switches, by the tested switching integrator.
+  TimeIntegrator integrator(model_, load, options_.integrator);
+  integrator.Reset(0.0, u.head(n), u.tail(n));
+  if (integrator.Advance(t_end, &flow.switches) == AdvanceStatus::kFailed) {
+    flow.message = integrator.message();
+    return flow;
+  }
+  flow.end.resize(n2);
+  flow.end << integrator.state().q, integrator.state().v;
 
   Matrix phi = Matrix::Identity(n2, n2);
-  Vector psi = Vector::Zero(n2);
+  Matrix psi = Matrix::Zero(n2, 2);
   double t = 0.0;
   Vector x = u;
-  ContactState state = model_.StateAt(u.head(n), u.tail(n));
-  const Vector unit_amplitude = load_.amplitude;
+  ContactState state = start_state;
 
-  const auto propagate = [&](double t_end) {
-    if (t_end <= t) return true;
-    const double s = t_end - t;
+  const auto propagate = [&](double t1) {
+    if (t1 <= t) return true;
+    const double s = t1 - t;
     if (model_.num_contacts() > 0 && model_.IsForceFree(state)) {
       // Free flight in closed form (docs/theory.md §5): Phi = [[I, s I], [0, I]], and the
-      // load's lambda-derivative integrated twice.
+      // load's derivatives integrated twice.
       Matrix seg = Matrix::Identity(n2, n2);
       seg.topRightCorner(n, n) = s * Matrix::Identity(n, n);
-      Vector dpsi = Vector::Zero(n2);
-      const double w = omega, t0 = t, t1 = t_end;
-      double dp, dvel;
-      if (omega_parameter) {
-        const double c0 = std::cos(w * t0), c1 = std::cos(w * t1), s0 = std::sin(w * t0), s1 = std::sin(w * t1);
-        dp = -2.0 * (c0 - c1) / (w * w * w) + (-t0 * s0 + t1 * s1) / (w * w) - s * t0 * c0 / w +
-             s * s0 / (w * w);
-        dvel = -(s1 - s0) / (w * w) + (t1 * c1 - t0 * c0) / w;
-        dpsi.head(n) = mass_inverse_ * (dp * load.amplitude);
-        dpsi.tail(n) = mass_inverse_ * (dvel * load.amplitude);
-      } else {
-        const double c0 = std::cos(w * t0), c1 = std::cos(w * t1), s0 = std::sin(w * t0), s1 = std::sin(w * t1);
-        dp = (c0 - c1) / (w * w) - s * s0 / w;
-        dvel = (s1 - s0) / w;
-        dpsi.head(n) = mass_inverse_ * (dp * unit_amplitude);
-        dpsi.tail(n) = mass_inverse_ * (dvel * unit_amplitude);
-      }
+      const double w = omega, t0 = t;
+      const double c0 = std::cos(w * t0), c1 = std::cos(w * t1), s0 = std::sin(w * t0),
+                   s1 = std::sin(w * t1);
+      Matrix dpsi(n2, 2);
+      const double dp_omega = -2.0 * (c0 - c1) / (w * w * w) + (-t0 * s0 + t1 * s1) / (w * w) -
+                              s * t0 * c0 / w + s * s0 / (w * w);
+      const double dv_omega = -(s1 - s0) / (w * w) + (t1 * c1 - t0 * c0) / w;
+      const double dp_scale = (c0 - c1) / (w * w) - s * s0 / w;
+      const double dv_scale = (s1 - s0) / w;
+      dpsi.col(0) << mass_inverse_ * (dp_omega * load.amplitude),
+          mass_inverse_ * (dv_omega * load.amplitude);
+      dpsi.col(1) << mass_inverse_ * (dp_scale * unit_amplitude),
+          mass_inverse_ * (dv_scale * unit_amplitude);
       phi = seg * phi;
       psi = seg * psi + dpsi;
       return true;
     }
     const VariationalResult contact = IntegrateVariational(
-        model_, load, state, x, t, t_end,
-        omega_parameter ? LoadParameter::kOmega : LoadParameter::kScale, unit_amplitude,
+        model_, load, state, x, t, t1, LoadSensitivity::kOmegaAndScale, unit_amplitude,
         options_.integrator, /*stop_at_switch=*/false);
     if (!contact.ok) {
       flow.message = contact.message;
@@ -172,7 +176,8 @@ ShootingFlow Shooting::Flow(const Vector& u, double lambda) const {
     grad_h.head(n) = gradient.row(e.contact).transpose();
     const double rate = grad_h.dot(before_field);
     if (std::abs(rate) < 1e-12) {
-      flow.message = "a grazing switch at tau = " + FormatValue(t) + ": the period map is not differentiable there";
+      flow.message = "a grazing switch at tau = " + FormatValue(t) +
+                     ": the period map is not differentiable there";
       return flow;
     }
     const Matrix saltation =
@@ -181,16 +186,10 @@ ShootingFlow Shooting::Flow(const Vector& u, double lambda) const {
     psi = saltation * psi;
     state = after;
   }
-  if (!propagate(period)) return flow;
+  if (!propagate(t_end)) return flow;
   flow.monodromy = phi;
-  flow.parameter_sensitivity = psi;
-  if (omega_parameter) {
-    // The period itself depends on omega: dT/domega = -2 pi / omega^2.
-    flow.parameter_sensitivity +=
-        field(flow.end, period, integrator.state().contacts) * (-2.0 * std::numbers::pi / (omega * omega));
-  }
-  flow.ok = true;
-  return flow;
+  flow.load_sensitivity = psi;
+  return finish(integrator.state().contacts);
 }
 
 bool Shooting::Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
@@ -200,6 +199,40 @@ bool Shooting::Evaluate(const Vector& u, double lambda, Vector* residual, Matrix
   if (residual != nullptr) *residual = flow.end - u;
   if (jacobian_u != nullptr) *jacobian_u = flow.monodromy - Matrix::Identity(2 * n_, 2 * n_);
   if (jacobian_lambda != nullptr) *jacobian_lambda = flow.parameter_sensitivity;
+  return true;
+}
+
+bool Shooting::EvaluateAt(const Vector& u, double omega, double scale, Vector* residual,
+                          Matrix* jacobian_u, Matrix* jacobian_p) const {
+  const ShootingFlow flow = FlowTo(u, omega, scale, 0.0);
+  if (!flow.ok) return false;
+  if (residual != nullptr) *residual = flow.end - u;
+  if (jacobian_u != nullptr) *jacobian_u = flow.monodromy - Matrix::Identity(2 * n_, 2 * n_);
+  if (jacobian_p != nullptr) *jacobian_p = flow.load_sensitivity;
+  return true;
+}
+
+bool Shooting::LeastGapAt(const Vector& u, double omega, double scale, double* gap,
+                          Vector* gradient_u, Vector* gradient_p) const {
+  if (!grazing_monitor_ || u.size() != 2 * n_ || !(omega > 0.0)) return false;
+  const PeriodicResponse r = AnalyseAt(u, omega, scale);
+  if (!r.summary.converged()) return false;
+  Vector gaps;
+  Matrix grad;
+  model_.Gaps(Vector::Constant(1, r.q0_min), &gaps, &grad);
+  *gap = gaps[0];
+  // Envelope theorem: q0' = 0 at the minimum, so d gap = grad(gap) dq0(tau_min) at fixed tau.
+  // A minimum at the period's start is reached at tau = 0, where dq0/dx0 is the identity row.
+  Matrix state_gradient = Matrix::Identity(2 * n_, 2 * n_);
+  Matrix p_gradient = Matrix::Zero(2 * n_, 2);
+  if (r.tau_min > 0.0) {
+    const ShootingFlow flow = FlowTo(u, omega, scale, r.tau_min);
+    if (!flow.ok) return false;
+    state_gradient = flow.monodromy;
+    p_gradient = flow.load_sensitivity;
+  }
+  *gradient_u = grad(0, 0) * state_gradient.row(0).transpose();
+  *gradient_p = grad(0, 0) * p_gradient.row(0).transpose();
   return true;
 }
 
@@ -223,6 +256,10 @@ MonitorKind Shooting::monitor_kind(int i) const {
 }
 
 PeriodicResponse Shooting::Analyse(const Vector& u, double lambda) const {
+  return AnalyseAt(u, OmegaAt(lambda), ScaleAt(lambda));
+}
+
+PeriodicResponse Shooting::AnalyseAt(const Vector& u, double omega, double scale) const {
   SteadyStateOptions options;
   options.integrator = options_.integrator;
   OscillatorState start;
@@ -230,7 +267,7 @@ PeriodicResponse Shooting::Analyse(const Vector& u, double lambda) const {
   start.q = u.head(n_);
   start.v = u.tail(n_);
   start.contacts = model_.StateAt(start.q, start.v);
-  return AnalysePeriod(model_, LoadAt(lambda), start, options);
+  return AnalysePeriod(model_, LoadAt(omega, scale), start, options);
 }
 
 void Shooting::Monitors(const Vector& u, double lambda, Vector* values) const {

@@ -14,6 +14,7 @@
 #include "hertzcont/ode/integrator_options.h"
 #include "hertzcont/ode/steady_state.h"
 #include "hertzcont/ode/time_integrator.h"
+#include "hertzcont/periodic/two_parameter.h"
 
 namespace hertzcont {
 
@@ -24,17 +25,19 @@ struct ShootingOptions {
   bool IsValid(std::string* why) const;
 };
 
-/// One period from x0 with its sensitivities.
+/// The flow from x0 (one period, or up to a time) with its sensitivities.
 struct ShootingFlow {
   bool ok{};
   std::string message;
-  Vector end;                        ///< x(T)
+  Vector end;                        ///< x(T), or x(t_end)
   Matrix monodromy;                  ///< d x(T) / d x0 (saltation included)
-  Vector parameter_sensitivity;      ///< d x(T) / d lambda at fixed x0 (including dT/dlambda)
+  /// d x(T) / d(omega, scale) at fixed x0, 2n x 2; over a period including dT/domega.
+  Matrix load_sensitivity;
+  Vector parameter_sensitivity;      ///< the lambda column of load_sensitivity (Flow only)
   std::vector<SwitchEvent> switches;
 };
 
-class Shooting final : public ContinuationProblem {
+class Shooting final : public ContinuationProblem, public TwoParameterPeriodic {
  public:
   enum class Parameter { kOmega, kForcingScale };
 
@@ -44,6 +47,13 @@ class Shooting final : public ContinuationProblem {
   int num_unknowns() const override { return 2 * n_; }
   bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
                 Vector* jacobian_lambda) const override;
+  bool EvaluateAt(const Vector& u, double omega, double scale, Vector* residual,
+                  Matrix* jacobian_u, Matrix* jacobian_p) const override;
+  /// From the located minimum of q[0] (one contact, one degree of freedom), with the gradient
+  /// of the state there in x0 and (omega, scale).
+  bool LeastGapAt(const Vector& u, double omega, double scale, double* gap, Vector* gradient_u,
+                  Vector* gradient_p) const override;
+
   /// Monitors: the smallest gap over the orbit (one-contact, one-degree-of-freedom models),
   /// then the largest multiplier modulus minus one.
   int num_monitors() const override;
@@ -51,13 +61,19 @@ class Shooting final : public ContinuationProblem {
   void Monitors(const Vector& u, double lambda, Vector* values) const override;
   /// The orbit from u over one period: samples, located extrema, harmonics (ode/AnalysePeriod).
   PeriodicResponse Analyse(const Vector& u, double lambda) const;
+  PeriodicResponse AnalyseAt(const Vector& u, double omega, double scale) const;
 
   /// Integrates one period from u = (q0, v0) with the monodromy and parameter sensitivity.
   ShootingFlow Flow(const Vector& u, double lambda) const;
+  /// The flow from u at tau = 0 under frequency omega and forcing scale `scale`, to tau = t_end
+  /// (to the period T = 2 pi / omega when t_end <= 0).
+  ShootingFlow FlowTo(const Vector& u, double omega, double scale, double t_end) const;
   /// Floquet multipliers (eigenvalues of the monodromy), by decreasing modulus.
   std::vector<std::complex<double>> FloquetMultipliers(const Vector& u, double lambda) const;
   HarmonicLoad LoadAt(double lambda) const;
+  HarmonicLoad LoadAt(double omega, double scale) const;
   double OmegaAt(double lambda) const;
+  double ScaleAt(double lambda) const;
 
  private:
   const Oscillator& model_;

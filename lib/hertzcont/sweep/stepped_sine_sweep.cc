@@ -8,12 +8,8 @@
 namespace hertzcont {
 
 bool SteppedSineOptions::IsValid(std::string* why) const {
-  std::string sub;
-  if (!steady_state.IsValid(&sub)) {
-    if (why != nullptr) *why = "steady_state." + sub;
-    return false;
-  }
-  return CheckField(std::isfinite(omega_start) && omega_start > 0.0, "omega_start", omega_start,
+  return CheckNested(steady_state, "steady_state", why) &&
+         CheckField(std::isfinite(omega_start) && omega_start > 0.0, "omega_start", omega_start,
                     "be > 0", why) &&
          CheckField(std::isfinite(omega_end) && omega_end > 0.0 && omega_end != omega_start,
                     "omega_end", omega_end, "be > 0 and differ from omega_start", why) &&

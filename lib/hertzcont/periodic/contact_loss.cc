@@ -1,0 +1,449 @@
+#include "hertzcont/periodic/contact_loss.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <thread>
+
+#include "hertzcont/analytic/exact_backbone.h"
+#include "hertzcont/analytic/multiple_scales.h"
+#include "hertzcont/continuation/continue.h"
+#include "hertzcont/core/check.h"
+#include "hertzcont/model/hertz_contact.h"
+#include "hertzcont/ode/free_vibration.h"
+#include "hertzcont/periodic/two_parameter.h"
+
+namespace hertzcont {
+
+bool TwoParameterOptions::IsValid(std::string* why) const {
+  return CheckNested(harmonic_balance, "harmonic_balance", why) &&
+         CheckNested(shooting, "shooting", why) &&
+         CheckNested(continuation, "continuation", why) &&
+         CheckField(std::isfinite(omega_min) && omega_min > 0.0, "omega_min", omega_min,
+                    "be > 0", why) &&
+         CheckField(std::isfinite(omega_max) && omega_max > omega_min, "omega_max", omega_max,
+                    "be > omega_min", why) &&
+         CheckField(std::isfinite(sigma_max) && sigma_max > 0.0, "sigma_max", sigma_max,
+                    "be > 0", why);
+}
+
+namespace {
+
+// One orbit discretisation of the Hertz contact, by the chosen method, with the load's
+// amplitude 1 so that the forcing scale is sigma itself. `parameter` is the one-parameter
+// continuation's lambda; the two-parameter systems use EvaluateAt and ignore it.
+class HertzOrbits {
+ public:
+  enum class Lambda { kOmega, kSigma };
+  HertzOrbits(double zeta, const TwoParameterOptions& options, Lambda lambda, double fixed)
+      : model_(zeta) {
+    // lambda = omega: the load carries sigma = fixed; lambda = sigma: it carries omega = fixed.
+    unit_ = lambda == Lambda::kOmega ? fixed : 1.0;
+    const HarmonicLoad load = lambda == Lambda::kOmega ? HertzContact::Load(fixed, 0.0)
+                                                       : HertzContact::Load(1.0, fixed);
+    if (options.method == PeriodicMethod::kShooting) {
+      ShootingOptions s = options.shooting;
+      s.stability_monitor = false;
+      shooting_ = std::make_unique<Shooting>(
+          model_, load, s,
+          lambda == Lambda::kOmega ? Shooting::Parameter::kOmega : Shooting::Parameter::kForcingScale);
+    } else {
+      HarmonicBalanceOptions h = options.harmonic_balance;
+      h.hill_harmonics = 0;
+      hb_ = std::make_unique<HarmonicBalance>(
+          model_, load, h,
+          lambda == Lambda::kOmega ? HarmonicBalance::Parameter::kOmega
+                                   : HarmonicBalance::Parameter::kForcingScale);
+    }
+  }
+  ContinuationProblem& problem() {
+    return hb_ ? static_cast<ContinuationProblem&>(*hb_) : *shooting_;
+  }
+  TwoParameterPeriodic& orbit() {
+    return hb_ ? static_cast<TwoParameterPeriodic&>(*hb_) : *shooting_;
+  }
+  // A starting orbit: the linear response at (omega, sigma).
+  Vector Guess(double omega, double sigma) const {
+    const HarmonicBalance linear(model_, HertzContact::Load(sigma, omega));
+    const Vector c = linear.LinearGuess(Vector::Zero(1), omega);
+    if (hb_) {
+      Vector u = Vector::Zero(hb_->num_unknowns());
+      u.head(c.size()) = c;
+      return u;
+    }
+    Vector u(2);
+    u << linear.SeriesValue(c, 0, 0.0), omega * linear.SeriesValue(c, 0, 0.0, 1);
+    return u;
+  }
+  // Matches the discretisation to a vector (HB's H follows its size).
+  void Fit(const Vector& u) {
+    if (hb_) hb_->SetHarmonics((static_cast<int>(u.size()) - 1) / 2);
+  }
+  OrbitSummary Summarize(const Vector& u, double omega, double sigma) {
+    if (hb_) {
+      Fit(u);
+      return hb_->Summarize(u, omega);
+    }
+    return SummaryOf(model_, shooting_->AnalyseAt(u, omega, sigma / unit_));
+  }
+
+ private:
+  HertzContact model_;
+  double unit_ = 1.0;  // the load's amplitude: the forcing scale is sigma / unit_
+  std::unique_ptr<HarmonicBalance> hb_;
+  std::unique_ptr<Shooting> shooting_;
+};
+
+void Accumulate(const ContinuationSummary& run, ContinuationSummary* total) {
+  const bool first_failure = total->ok() && !run.ok();
+  if (total->termination == ContinuationTermination::kNotCalled || first_failure) {
+    total->termination = run.termination;
+    total->message = run.message;
+  }
+  total->points += run.points;
+  total->rejected_steps += run.rejected_steps;
+  total->newton_iterations += run.newton_iterations;
+  total->evaluations += run.evaluations;
+  total->adaptations += run.adaptations;
+  total->seconds += run.seconds;
+}
+
+void Fail(const std::string& message, ContinuationSummary* summary) {
+  summary->termination = ContinuationTermination::kInitialPointFailed;
+  summary->message = message;
+}
+
+// Stops a two-parameter run once omega (the last unknown) leaves [omega_min, omega_max], and
+// optionally at its first point beyond contact loss (monitor 0 negative).
+class OmegaWindow final : public ContinuationObserver {
+ public:
+  OmegaWindow(double lo, double hi, bool stop_at_contact_loss = false)
+      : lo_(lo), hi_(hi), stop_at_contact_loss_(stop_at_contact_loss) {}
+  bool OnPoint(const BranchPoint& p, int) override {
+    const double omega = p.u[p.u.size() - 1];
+    if (stop_at_contact_loss_ && p.monitors.size() > 0 && p.monitors[0] < 0.0) return false;
+    return omega >= lo_ && omega <= hi_;
+  }
+
+ private:
+  double lo_, hi_;
+  bool stop_at_contact_loss_;
+};
+
+// Stops a one-parameter run at its first point beyond contact loss (monitor 0 negative).
+class StopAtContactLoss final : public ContinuationObserver {
+ public:
+  bool OnPoint(const BranchPoint& p, int) override {
+    return !(p.monitors.size() > 0 && p.monitors[0] < 0.0);
+  }
+};
+
+LocusPoint MakeLocusPoint(HertzOrbits& orbits, const BranchPoint& p, const std::string& jump) {
+  const Vector u = p.u.head(p.u.size() - 1);
+  LocusPoint point;
+  point.sigma = p.lambda;
+  point.omega = p.u[p.u.size() - 1];
+  point.jump = jump;
+  const OrbitSummary s = orbits.Summarize(u, point.omega, point.sigma);
+  point.eta_min = s.eta_min;
+  point.eta_max = s.eta_max;
+  point.state = u;
+  return point;
+}
+
+// The points of a run, cut at its first fold event when `to_first_fold` (the event appended).
+std::vector<BranchPoint> RunPoints(const Branch& run, bool to_first_fold, const Event** fold) {
+  *fold = nullptr;
+  for (const Event& e : run.events) {
+    if (e.type == EventType::kFold) {
+      *fold = &e;
+      break;
+    }
+  }
+  if (!to_first_fold || *fold == nullptr) return run.points;
+  std::vector<BranchPoint> points(run.points.begin(),
+                                  run.points.begin() + (*fold)->after_point + 1);
+  points.push_back((*fold)->point);
+  return points;
+}
+
+ContinuationOptions TwoParameterSettings(const TwoParameterOptions& options, double sigma_lo,
+                                         double sigma_hi, int direction) {
+  ContinuationOptions c = options.continuation;
+  c.lambda_min = sigma_lo;
+  c.lambda_max = sigma_hi;
+  c.direction = direction;
+  return c;
+}
+
+}  // namespace
+
+FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
+                         const TwoParameterOptions& options) {
+  std::string why;
+  RequireArgument(CheckField(std::isfinite(zeta) && zeta > 0.0, "zeta", zeta, "be > 0", &why), why);
+  RequireArgument(CheckField(std::isfinite(sigma_min) && sigma_min > 0.0, "sigma_min", sigma_min,
+                             "be > 0", &why), why);
+  RequireArgument(CheckField(std::isfinite(sigma_max) && sigma_max > sigma_min, "sigma_max",
+                             sigma_max, "be > sigma_min", &why), why);
+  RequireValid(options, "TwoParameterOptions");
+  FoldLocus locus;
+  locus.zeta = zeta;
+
+  // A forcing with two folds: just above the multiple-scales cusp if the window allows, else
+  // the top of the window.
+  const double cusp_estimate = ForcedMultipleScales::CuspSigma(zeta);
+  std::vector<double> starts = {std::clamp(1.5 * cusp_estimate, sigma_min, sigma_max), sigma_max};
+  Branch curve;
+  double sigma0 = 0.0;
+  for (double s : starts) {
+    HertzOrbits trial(zeta, options, HertzOrbits::Lambda::kOmega, s);
+    ContinuationOptions c = options.continuation;
+    c.lambda_min = options.omega_min;
+    c.lambda_max = options.omega_max;
+    c.direction = +1;
+    c.stop_after_folds = 2;
+    curve = Continue(trial.problem(), trial.Guess(options.omega_min, s), options.omega_min, c);
+    Accumulate(curve.summary, &locus.summary);
+    const auto folds = std::count_if(curve.events.begin(), curve.events.end(),
+                                     [](const Event& e) { return e.type == EventType::kFold; });
+    if (folds == 2) {
+      sigma0 = s;
+      break;
+    }
+  }
+  if (sigma0 == 0.0) {
+    Fail("no two folds in omega in [" + FormatValue(options.omega_min) + ", " +
+             FormatValue(options.omega_max) + "] at sigma = " + FormatValue(starts[0]) +
+             " or " + FormatValue(sigma_max) + ": the window lies below the cusp",
+         &locus.summary);
+    return locus;
+  }
+  std::vector<const Event*> folds;
+  for (const Event& e : curve.events) {
+    if (e.type == EventType::kFold) folds.push_back(&e);
+  }
+  HertzOrbits labels(zeta, options, HertzOrbits::Lambda::kOmega, sigma0);
+  const auto amplitude = [&](const Event& e) {
+    const OrbitSummary s = labels.Summarize(e.point.u, e.point.lambda, sigma0);
+    return s.eta_max - s.eta_min;
+  };
+  // Softening: the fold with the larger amplitude is the jump down (SPEC.md).
+  const bool first_is_down = amplitude(*folds[0]) > amplitude(*folds[1]);
+
+  std::vector<std::vector<LocusPoint>> pieces;  // down above, down below, up below, up above
+  std::vector<LocusPoint> cusps;
+  for (int f = 0; f < 2; ++f) {
+    const Event& fold = *folds[static_cast<size_t>(f)];
+    const std::string jump = (f == 0) == first_is_down ? "down" : "up";
+    std::vector<LocusPoint> above, below;
+    for (const int direction : {+1, -1}) {
+      // Unit amplitude: the two-parameter systems' forcing scale is sigma itself.
+      HertzOrbits orbits(zeta, options, HertzOrbits::Lambda::kOmega, 1.0);
+      orbits.Fit(fold.point.u);
+      const int n = static_cast<int>(fold.point.u.size());
+      Vector z0(n + 1);
+      z0 << fold.point.u, fold.point.lambda;
+      FoldSystem system(orbits.orbit(), fold.point.tangent.head(n), z0, sigma0);
+      ContinuationOptions c = TwoParameterSettings(options, sigma_min, sigma_max, direction);
+      if (direction < 0) c.stop_after_folds = 1;  // the cusp
+      // Harmonic balance of the switched force converges too slowly in H to follow a fold
+      // into contact loss: its locus ends where the fold orbit grazes (shooting goes on).
+      const bool hb = options.method == PeriodicMethod::kHarmonicBalance;
+      OmegaWindow window(options.omega_min, options.omega_max, hb);
+      Branch run = Continue(system, z0, sigma0, c, &window);
+      // Nor does the corrector always get that far: a failure on the way into contact loss
+      // (the last accepted orbit within 0.05 of grazing) ends the locus there, with a note.
+      const bool near_grazing = !run.points.empty() && run.points.back().monitors.size() > 0 &&
+                                run.points.back().monitors[0] < 0.05;
+      if (hb && !run.summary.ok() && near_grazing) {
+        locus.note = "harmonic balance does not follow the " + jump +
+                     " fold into contact loss beyond sigma = " +
+                     FormatValue(run.points.back().lambda) + " (use shooting)";
+        run.summary.termination = ContinuationTermination::kMaxPoints;
+      }
+      Accumulate(run.summary, &locus.summary);
+      for (const Event& e : run.events) {
+        if (e.type == EventType::kGrazing) locus.grazing.push_back(MakeLocusPoint(orbits, e.point, jump));
+      }
+      const Event* cusp = nullptr;
+      const std::vector<BranchPoint> points = RunPoints(run, direction < 0, &cusp);
+      std::vector<LocusPoint>& side = direction > 0 ? above : below;
+      for (const BranchPoint& p : points) side.push_back(MakeLocusPoint(orbits, p, jump));
+      if (direction < 0 && cusp != nullptr) {
+        LocusPoint point = MakeLocusPoint(orbits, cusp->point, "");
+        cusps.push_back(point);
+        side.pop_back();  // the cusp belongs to neither branch
+      }
+    }
+    // Each branch is listed from its top down to the cusp (down) or from the cusp up (up).
+    std::vector<LocusPoint> branch(above.rbegin(), above.rend());
+    branch.insert(branch.end(), below.begin() + (below.empty() ? 0 : 1), below.end());
+    if (jump == "up") std::reverse(branch.begin(), branch.end());
+    pieces.push_back(branch);
+  }
+  if (first_is_down) {
+    locus.points = pieces[0];
+    if (!cusps.empty()) locus.points.push_back(cusps.front());
+    locus.points.insert(locus.points.end(), pieces[1].begin(), pieces[1].end());
+  } else {
+    locus.points = pieces[1];
+    if (!cusps.empty()) locus.points.push_back(cusps.front());
+    locus.points.insert(locus.points.end(), pieces[0].begin(), pieces[0].end());
+  }
+  if (!cusps.empty()) {
+    locus.has_cusp = true;
+    locus.cusp = cusps.front();
+    locus.cusp.jump = "";
+    if (cusps.size() == 2) locus.cusp_mismatch = std::abs(cusps[0].omega - cusps[1].omega);
+  }
+  return locus;
+}
+
+namespace {
+
+// The first grazing orbit met when sigma grows at a frequency just above omega0(3/2), the
+// backbone's grazing frequency; false if there is none below sigma_max. At small damping
+// omega_star is omega0(3/2) itself, where the boundary has its fold in sigma: starting there
+// the grazing system could not be corrected at fixed sigma. The boundary's width in omega
+// scales with zeta, so 2 zeta above it sigma_c is about 1.3 sigma_star.
+bool FirstGrazingOrbit(double zeta, const TwoParameterOptions& options, double estimate,
+                       HertzOrbits* orbits, Vector* u, double* omega, double* sigma,
+                       ContactLossBoundary* result) {
+  *omega = std::clamp(ExactBackbone(1.5).omega0 + 2.0 * zeta, options.omega_min, options.omega_max);
+  HertzOrbits start(zeta, options, HertzOrbits::Lambda::kSigma, *omega);
+  ContinuationOptions c = options.continuation;
+  const double sigma_lo = std::min(0.05 * estimate, 0.5 * options.sigma_max);
+  c.lambda_min = 0.5 * sigma_lo;
+  c.lambda_max = options.sigma_max;
+  c.direction = +1;
+  StopAtContactLoss stop;
+  const Branch run = Continue(start.problem(), start.Guess(*omega, sigma_lo), sigma_lo, c, &stop);
+  Accumulate(run.summary, &result->summary);
+  for (const Event& e : run.events) {
+    if (e.type != EventType::kGrazing) continue;
+    *u = e.point.u;
+    *sigma = e.point.lambda;
+    orbits->Fit(*u);
+    return true;
+  }
+  Fail("no grazing orbit at omega = " + FormatValue(*omega) + " for sigma <= " +
+           FormatValue(options.sigma_max),
+       &result->summary);
+  return false;
+}
+
+ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& options,
+                                  bool whole_curve) {
+  std::string why;
+  RequireArgument(CheckField(std::isfinite(zeta) && zeta > 0.0, "zeta", zeta, "be > 0", &why), why);
+  RequireValid(options, "TwoParameterOptions");
+  ContactLossBoundary result;
+  result.zeta = zeta;
+  result.small_damping_estimate = MeasureGrazingFreeOrbit().sigma_star_per_zeta() * zeta;
+
+  double omega0 = 0.0, sigma0 = 0.0;
+  Vector u0;
+  HertzOrbits orbits(zeta, options, HertzOrbits::Lambda::kOmega, 1.0);
+  if (!FirstGrazingOrbit(zeta, options, result.small_damping_estimate, &orbits, &u0, &omega0,
+                         &sigma0, &result)) {
+    return result;
+  }
+  const int n = static_cast<int>(u0.size());
+  Vector z0(n + 1);
+  z0 << u0, omega0;
+  std::vector<std::vector<LocusPoint>> sides;
+  // Decreasing sigma leads to the minimum; the other direction climbs away from resonance.
+  for (const int direction : whole_curve ? std::vector<int>{-1, +1} : std::vector<int>{-1}) {
+    orbits.Fit(u0);
+    GrazingSystem system(orbits.orbit());
+    ContinuationOptions c = TwoParameterSettings(options, 0.0, options.sigma_max, direction);
+    if (!whole_curve) c.stop_after_folds = 1;
+    OmegaWindow window(options.omega_min, options.omega_max);
+    const Branch run = Continue(system, z0, sigma0, c, &window);
+    Accumulate(run.summary, &result.summary);
+    const Event* first = nullptr;
+    std::vector<BranchPoint> points = RunPoints(run, !whole_curve, &first);
+    if (!points.empty()) {
+      const double last_omega = points.back().u[n];
+      if (last_omega < options.omega_min || last_omega > options.omega_max) points.pop_back();
+    }
+    std::vector<LocusPoint> side;
+    for (const BranchPoint& p : points) side.push_back(MakeLocusPoint(orbits, p, ""));
+    sides.push_back(side);
+    for (const Event& e : run.events) {
+      if (e.type != EventType::kFold) continue;
+      if (!whole_curve && &e != first) continue;
+      LocusPoint extremum = MakeLocusPoint(orbits, e.point, "");
+      // A minimum when the neighbouring point lies higher.
+      const double neighbour = run.points[static_cast<size_t>(e.after_point)].lambda;
+      extremum.jump = neighbour > e.point.lambda ? "minimum" : "maximum";
+      result.extrema.push_back(extremum);
+    }
+  }
+  result.boundary.assign(sides[0].rbegin(), sides[0].rend());
+  if (sides.size() == 2 && !sides[1].empty()) {
+    result.boundary.insert(result.boundary.end(), sides[1].begin() + 1, sides[1].end());
+  }
+  std::sort(result.extrema.begin(), result.extrema.end(),
+            [](const LocusPoint& a, const LocusPoint& b) { return a.omega < b.omega; });
+  bool found = false;
+  for (const LocusPoint& e : result.extrema) {
+    if (e.jump == "minimum" && (!found || e.sigma < result.sigma_star)) {
+      result.sigma_star = e.sigma;
+      result.omega_star = e.omega;
+      found = true;
+    }
+  }
+  if (!found && result.ok()) {
+    Fail("the boundary has no minimum in omega in [" + FormatValue(options.omega_min) + ", " +
+             FormatValue(options.omega_max) + "]",
+         &result.summary);
+  }
+  return result;
+}
+
+}  // namespace
+
+ContactLossBoundary HertzContactLossBoundary(double zeta, const TwoParameterOptions& options) {
+  return TraceBoundary(zeta, options, /*whole_curve=*/true);
+}
+
+ContactLossBoundary HertzSigmaStar(double zeta, const TwoParameterOptions& options) {
+  return TraceBoundary(zeta, options, /*whole_curve=*/false);
+}
+
+std::vector<ContactLossBoundary> HertzSigmaStarMap(const std::vector<double>& zetas,
+                                                   const TwoParameterOptions& options,
+                                                   int threads) {
+  std::string why;
+  RequireArgument(CheckField(threads >= 1, "threads", threads, "be >= 1", &why), why);
+  RequireValid(options, "TwoParameterOptions");
+  for (double zeta : zetas) {
+    RequireArgument(CheckField(std::isfinite(zeta) && zeta > 0.0, "zeta", zeta, "be > 0", &why), why);
+  }
+  std::vector<ContactLossBoundary> results(zetas.size());
+  std::atomic<size_t> next{0};
+  // Each task owns its model and solvers, so the result of a task does not depend on which
+  // thread runs it or when.
+  const auto work = [&] {
+    for (size_t i = next++; i < zetas.size(); i = next++) {
+      try {
+        results[i] = HertzSigmaStar(zetas[i], options);
+      } catch (const std::exception& e) {
+        results[i].zeta = zetas[i];
+        Fail(e.what(), &results[i].summary);
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  const int extra = std::min<int>(threads, static_cast<int>(zetas.size())) - 1;
+  for (int t = 0; t < extra; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  return results;
+}
+
+}  // namespace hertzcont

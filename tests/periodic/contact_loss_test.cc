@@ -1,0 +1,221 @@
+#include "hertzcont/periodic/contact_loss.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+
+#include <cmath>
+#include <cstdio>
+
+#include "hertzcont/analytic/exact_backbone.h"
+#include "hertzcont/analytic/multiple_scales.h"
+#include "hertzcont/continuation/continue.h"
+#include "hertzcont/model/hertz_contact.h"
+#include "hertzcont/ode/free_vibration.h"
+#include "hertzcont/periodic/two_parameter.h"
+
+namespace hertzcont {
+namespace {
+
+// Central differences of the augmented residual against its Jacobian, at a point off the curve.
+double JacobianError(ContinuationProblem& p, const Vector& z, double sigma) {
+  const int n = static_cast<int>(z.size());
+  Vector r, jl;
+  Matrix j;
+  EXPECT_TRUE(p.Evaluate(z, sigma, &r, &j, &jl));
+  double worst = 0.0;
+  const double h = 1e-6;
+  for (int k = 0; k <= n; ++k) {
+    Vector rp, rm;
+    if (k < n) {
+      Vector zp = z, zm = z;
+      zp[k] += h;
+      zm[k] -= h;
+      EXPECT_TRUE(p.Evaluate(zp, sigma, &rp, nullptr, nullptr));
+      EXPECT_TRUE(p.Evaluate(zm, sigma, &rm, nullptr, nullptr));
+    } else {
+      EXPECT_TRUE(p.Evaluate(z, sigma + h, &rp, nullptr, nullptr));
+      EXPECT_TRUE(p.Evaluate(z, sigma - h, &rm, nullptr, nullptr));
+    }
+    const Vector fd = (rp - rm) / (2.0 * h);
+    const Vector exact = k < n ? Vector(j.col(k)) : jl;
+    worst = std::max(worst, (fd - exact).lpNorm<Eigen::Infinity>() / (1.0 + exact.lpNorm<Eigen::Infinity>()));
+  }
+  return worst;
+}
+
+TEST(TwoParameterSystems, JacobiansMatchFiniteDifferences) {
+  const HertzContact model(0.005);
+  HarmonicBalanceOptions hb_options;
+  hb_options.harmonics = 20;
+  hb_options.hill_harmonics = 0;
+  HarmonicBalance hb(model, HertzContact::Load(1.0, 0.95), hb_options,
+                     HarmonicBalance::Parameter::kForcingScale);
+  Shooting shooting(model, HertzContact::Load(1.0, 0.95), {}, Shooting::Parameter::kForcingScale);
+  const double sigma = 0.0125;
+  Vector u = hb.LinearGuess(Vector::Zero(1), sigma);
+  ASSERT_TRUE(SolveAtFixedLambda(hb, sigma, &u));
+  Vector x(2);
+  x << hb.SeriesValue(u, 0, 0.0), 0.95 * hb.SeriesValue(u, 0, 0.0, 1);
+  ASSERT_TRUE(SolveAtFixedLambda(shooting, sigma, &x));
+  Vector z_hb(u.size() + 1), z_sh(3);
+  z_hb << u, 0.95;
+  z_sh << x, 0.95;
+  GrazingSystem grazing_hb(hb), grazing_sh(shooting);
+  FoldSystem fold_hb(hb, Vector::Ones(u.size()), z_hb, sigma);
+  FoldSystem fold_sh(shooting, Vector::Ones(2), z_sh, sigma);
+  // Central differences with h = 1e-6 carry ~1e-10 truncation and ~1e-8 noise from the
+  // integrator (shooting) and the located minimum (least gap); the fold system's own
+  // second-derivative row is a central difference too.
+  EXPECT_LT(JacobianError(grazing_hb, z_hb, sigma), 1e-6);
+  EXPECT_LT(JacobianError(fold_hb, z_hb, sigma), 1e-6);
+  EXPECT_LT(JacobianError(grazing_sh, z_sh, sigma), 1e-6);
+  EXPECT_LT(JacobianError(fold_sh, z_sh, sigma), 1e-5);
+}
+
+TEST(FoldLocus, PointsAreTheFoldsOfOneParameterCurves) {
+  const double zeta = 0.005;
+  const FoldLocus locus = HertzFoldLocus(zeta, 0.005, 0.02);
+  ASSERT_TRUE(locus.ok()) << locus.summary.BriefReport();
+  ASSERT_TRUE(locus.has_cusp);
+  // Between cusp and contact loss each sigma has one down and one up fold.
+  int checked = 0;
+  for (const LocusPoint& p : locus.points) {
+    if (p.jump.empty() || p.sigma < 0.007 || p.sigma > 0.0125) continue;
+    FrequencyResponseOptions options;
+    options.stop_after_two_folds = true;
+    options.stability = false;
+    const FrequencyResponse curve = HertzFrequencyResponse(p.sigma, zeta, options);
+    ASSERT_EQ(curve.folds.size(), 2u) << "sigma = " << p.sigma;
+    const ResponseEvent& fold = curve.folds[p.jump == "down" ? 0 : 1];
+    EXPECT_EQ(fold.jump, p.jump);
+    // Both are harmonic balance at the default truncation tolerance (1e-9), at which a fold
+    // sits within 1e-13 of its H = 128 value; the locus' fold is exact for its own H.
+    EXPECT_NEAR(fold.omega, p.omega, 1e-9) << "sigma = " << p.sigma << " " << p.jump;
+    ++checked;
+  }
+  EXPECT_GE(checked, 6);
+  // Located from either branch, the cusp is the same point.
+  EXPECT_LT(locus.cusp_mismatch, 1e-8);
+  // The down branch ends where its orbit grazes, just below sigma_star.
+  // Harmonic balance follows the down fold to the edge of contact loss, not into it: either
+  // the grazing fold orbit is located, or the locus ends within 0.05 of grazing with a note.
+  if (locus.grazing.empty()) {
+    EXPECT_FALSE(locus.note.empty());
+    EXPECT_EQ(locus.points.front().jump, "down");
+    EXPECT_LT(locus.points.front().eta_min, -1.45);
+  } else {
+    EXPECT_NEAR(locus.grazing.front().eta_min, -1.5, 1e-7);
+  }
+}
+
+TEST(FoldLocus, CuspApproachesTheMultipleScalesCuspAtSmallDamping) {
+  std::vector<double> sigma_errors, omega_errors;
+  for (double zeta : {0.004, 0.002, 0.001}) {
+    const double cusp = ForcedMultipleScales::CuspSigma(zeta);
+    const FoldLocus locus = HertzFoldLocus(zeta, 0.5 * cusp, 3.0 * cusp);
+    ASSERT_TRUE(locus.ok()) << locus.summary.BriefReport();
+    ASSERT_TRUE(locus.has_cusp);
+    sigma_errors.push_back(std::abs(locus.cusp.sigma / cusp - 1.0));
+    omega_errors.push_back(std::abs(locus.cusp.omega - (1.0 - std::sqrt(3.0) * zeta)));
+    std::printf("zeta %.4f: cusp sigma %.10f (MS %.10f, rel %.3e), omega %.10f (MS %.10f, %.3e)\n",
+                zeta, locus.cusp.sigma, cusp, sigma_errors.back(), locus.cusp.omega,
+                1.0 - std::sqrt(3.0) * zeta, omega_errors.back());
+  }
+  // First-order multiple scales: the cusp's forcing is right to O(zeta) relative, its
+  // frequency 1 - sqrt(3) zeta to O(zeta^2). Measured orders 0.98, 0.99 and 1.99, 2.00.
+  for (size_t i = 1; i < sigma_errors.size(); ++i) {
+    EXPECT_NEAR(std::log2(sigma_errors[i - 1] / sigma_errors[i]), 1.0, 0.1);
+    EXPECT_NEAR(std::log2(omega_errors[i - 1] / omega_errors[i]), 2.0, 0.1);
+  }
+  EXPECT_LT(sigma_errors.back(), 0.01);
+}
+
+TEST(ContactLossBoundary, EveryPointGrazesByADirectShootingSolve) {
+  const double zeta = 0.005;
+  std::vector<double> sigma_star, omega_star;
+  for (PeriodicMethod method : {PeriodicMethod::kShooting, PeriodicMethod::kHarmonicBalance}) {
+    TwoParameterOptions options;
+    options.method = method;
+    options.omega_min = 0.9;
+    options.omega_max = 1.0;
+    const ContactLossBoundary b = HertzContactLossBoundary(zeta, options);
+    ASSERT_TRUE(b.ok()) << b.summary.BriefReport();
+    ASSERT_GE(b.boundary.size(), 10u);
+    const HertzContact model(zeta);
+    double worst = 0.0;
+    // The check's integrator is a hundred times tighter than the boundary's. Its residual noise
+    // (~3e-12) is amplified ~30x by (monodromy - I)^-1 near resonance, so Newton is stopped at
+    // 1e-9 rather than at the continuation's 1e-11: eta_min then carries ~1e-10.
+    ShootingOptions tight;
+    tight.integrator.relative_tolerance = 1e-13;
+    tight.integrator.absolute_tolerance = 1e-15;
+    ContinuationOptions newton;
+    newton.newton_tolerance = 1e-9;
+    for (const LocusPoint& p : b.boundary) {
+      const Shooting direct(model, HertzContact::Load(p.sigma, 0.0), tight);
+      Vector x = p.state;
+      if (method == PeriodicMethod::kHarmonicBalance) {
+        HarmonicBalanceOptions h;
+        h.harmonics = (static_cast<int>(p.state.size()) - 1) / 2;
+        h.min_harmonics = 1;
+        h.max_harmonics = std::max(h.harmonics, 128);
+        const HarmonicBalance series(model, HertzContact::Load(p.sigma, 0.0), h);
+        x.resize(2);
+        x << series.SeriesValue(p.state, 0, 0.0), p.omega * series.SeriesValue(p.state, 0, 0.0, 1);
+      }
+      ASSERT_TRUE(SolveAtFixedLambda(direct, p.omega, &x, newton)) << p.omega << " " << p.sigma;
+      const double eta_min = direct.Analyse(x, p.omega).q0_min;
+      worst = std::max(worst, std::abs(eta_min + 1.5));
+    }
+    std::printf("%s: %zu points, worst |eta_min + 3/2| %.3e, sigma* %.12f omega* %.12f\n",
+                method == PeriodicMethod::kShooting ? "shooting" : "hb", b.boundary.size(), worst,
+                b.sigma_star, b.omega_star);
+    // Shooting is exact to its integrator (rtol 1e-10); HB's grazing orbits carry its
+    // truncation error, algebraic at grazing (measured 3.7e-8 at the rig's grazing points).
+    EXPECT_LT(worst, method == PeriodicMethod::kShooting ? 1e-9 : 1e-7);
+    sigma_star.push_back(b.sigma_star);
+    omega_star.push_back(b.omega_star);
+  }
+  // HB's grazing orbits are off by its truncation (2.7e-9 in eta_min, measured above); the
+  // minimum is flat, so sigma_star moves by far less (3e-11 measured) and omega_star by 1e-8.
+  EXPECT_NEAR(sigma_star[0], sigma_star[1], 1e-9);
+  EXPECT_NEAR(omega_star[0], omega_star[1], 1e-7);
+}
+
+TEST(SigmaStar, ScalesWithZetaAsTheEnergyBalancePredicts) {
+  const GrazingFreeOrbit free_orbit = MeasureGrazingFreeOrbit();
+  std::vector<double> errors;
+  for (double zeta : {0.016, 0.008, 0.004, 0.002}) {
+    const ContactLossBoundary b = HertzSigmaStar(zeta);
+    ASSERT_TRUE(b.ok()) << b.summary.BriefReport();
+    errors.push_back(std::abs(b.sigma_star / b.small_damping_estimate - 1.0));
+    std::printf("zeta %.4f: sigma* %.12f est %.12f rel %.3e omega* %.10f (omega0(3/2) %.10f, %.3e)\n",
+                zeta, b.sigma_star, b.small_damping_estimate, errors.back(), b.omega_star,
+                free_orbit.omega0, b.omega_star - free_orbit.omega0);
+  }
+  // The energy balance on the grazing free orbit is the zeta -> 0 limit; its error is
+  // O(zeta^2) relative (measured orders 2.000, and 1.3e-4 at zeta = 0.016), as is omega_star's
+  // distance from omega0(3/2).
+  for (size_t i = 1; i < errors.size(); ++i) {
+    EXPECT_NEAR(std::log2(errors[i - 1] / errors[i]), 2.0, 0.05);
+  }
+  EXPECT_LT(errors.front(), 2e-4);
+}
+
+TEST(SigmaStar, MapIsTheSameOnOneAndTwoThreads) {
+  std::vector<double> zetas;
+  for (int i = 0; i < 6; ++i) zetas.push_back(0.003 + 0.001 * i);
+  const auto one = HertzSigmaStarMap(zetas, {}, 1);
+  const auto two = HertzSigmaStarMap(zetas, {}, 2);
+  ASSERT_EQ(one.size(), zetas.size());
+  ASSERT_EQ(two.size(), zetas.size());
+  for (size_t i = 0; i < zetas.size(); ++i) {
+    ASSERT_TRUE(one[i].ok()) << one[i].summary.BriefReport();
+    EXPECT_EQ(one[i].sigma_star, two[i].sigma_star);
+    EXPECT_EQ(one[i].omega_star, two[i].omega_star);
+  }
+}
+
+}  // namespace
+}  // namespace hertzcont
