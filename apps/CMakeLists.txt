@@ -9,6 +9,7 @@ add_executable(hertzcont_cli
   hertzcont/simulate_command.cc
   hertzcont/frf_command.cc
   hertzcont/sweep_command.cc
+  hertzcont/contact_loss_command.cc
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_data.cc)
 set_target_properties(hertzcont_cli PROPERTIES OUTPUT_NAME hertzcont)
 target_include_directories(hertzcont_cli PRIVATE hertzcont)

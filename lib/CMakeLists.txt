@@ -20,6 +20,8 @@ add_library(hertzcont
   hertzcont/periodic/two_parameter.cc
   hertzcont/periodic/contact_loss.cc
   hertzcont/io/frequency_response_io.cc
+  hertzcont/io/gnuplot.cc
+  hertzcont/io/contact_loss_io.cc
   hertzcont/sweep/stepped_sine_sweep.cc
 )
 add_library(hertzcont::hertzcont ALIAS hertzcont)

@@ -14,6 +14,7 @@ std::unique_ptr<Command> MakeFrfCommand();
 std::unique_ptr<Command> MakeJumpsCommand();
 std::unique_ptr<Command> MakeSweepCommand();
 std::unique_ptr<Command> MakeFloquetCommand();
+std::unique_ptr<Command> MakeContactLossCommand();
 
 inline std::vector<std::unique_ptr<Command>> MakeCommands() {
   std::vector<std::unique_ptr<Command>> commands;
@@ -22,6 +23,7 @@ inline std::vector<std::unique_ptr<Command>> MakeCommands() {
   commands.push_back(MakeFrfCommand());
   commands.push_back(MakeJumpsCommand());
   commands.push_back(MakeFloquetCommand());
+  commands.push_back(MakeContactLossCommand());
   commands.push_back(MakeSweepCommand());
   commands.push_back(MakeSimulateCommand());
   return commands;

@@ -138,4 +138,9 @@ void PrintTable(const std::vector<std::vector<std::string>>& rows) {
 
 bool StderrIsTerminal() { return isatty(STDERR_FILENO) != 0; }
 
+void RequirePlotPath(const std::string& p) {
+  const bool known = p.size() > 4 && (p.substr(p.size() - 4) == ".png" || p.substr(p.size() - 4) == ".svg");
+  if (!known) throw std::invalid_argument("--plot = '" + p + "' must end in .png or .svg");
+}
+
 }  // namespace hertzcont::app

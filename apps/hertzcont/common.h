@@ -65,6 +65,9 @@ std::string Num(double value, int digits = 10);
 /// Prints rows as an aligned table (first row is the header).
 void PrintTable(const std::vector<std::vector<std::string>>& rows);
 
+/// Throws std::invalid_argument unless the --plot path ends in .png or .svg.
+void RequirePlotPath(const std::string& path);
+
 /// True when stderr is a terminal (progress is shown only then).
 bool StderrIsTerminal();
 

@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "hertzcont/io/frequency_response_io.h"
+#include "hertzcont/periodic/contact_loss.h"
 #include "hertzcont/periodic/frequency_response.h"
 
 namespace hertzcont::app {
@@ -166,11 +167,7 @@ class FrfCommand final : public ResponseCommandBase {
     RequireOption(std::isfinite(omega_min_) && omega_min_ > 0.0, "--omega-min", omega_min_, "be > 0");
     RequireOption(std::isfinite(omega_max_) && omega_max_ > omega_min_, "--omega-max", omega_max_,
                   "be > --omega-min = " + Num(omega_min_, 17));
-    if (plot_) {
-      const std::string& p = *plot_;
-      const bool known = (p.size() > 4 && (p.substr(p.size() - 4) == ".png" || p.substr(p.size() - 4) == ".svg"));
-      if (!known) throw std::invalid_argument("--plot = '" + p + "' must end in .png or .svg");
-    }
+    if (plot_) RequirePlotPath(*plot_);
     FrequencyResponseOptions options = Options(omega_min_, omega_max_);
     options.stability = !no_stability_;
     RequireOption(max_step_ > 0.0 && max_step_ <= 1.0, "--max-step", max_step_, "lie in (0, 1]");
@@ -308,10 +305,7 @@ class JumpsCommand final : public ResponseCommandBase {
   }
 
   int Run() override {
-    if (sigma_min_ || sigma_max_) {
-      throw std::invalid_argument(
-          "--sigma-min/--sigma-max: the two-parameter fold locus is not available yet");
-    }
+    if (sigma_min_ || sigma_max_) return RunLocus();
     double sigma, zeta;
     PhysicalRig rig;
     RigScales scales;
@@ -345,6 +339,78 @@ class JumpsCommand final : public ResponseCommandBase {
   }
 
  private:
+  // jumps --sigma-min A --sigma-max B: the fold locus by two-parameter continuation.
+  int RunLocus() {
+    if (!sigma_min_ || !sigma_max_) {
+      throw std::invalid_argument("--sigma-min and --sigma-max go together (the fold locus)");
+    }
+    if (sigma_) throw std::invalid_argument("--sigma cannot be combined with --sigma-min/--sigma-max");
+    double sigma, zeta;
+    PhysicalRig rig;
+    RigScales scales;
+    Resolve(&sigma, &zeta, &rig, &scales);
+    RequireOption(std::isfinite(*sigma_min_) && *sigma_min_ > 0.0, "--sigma-min", *sigma_min_, "be > 0");
+    RequireOption(std::isfinite(*sigma_max_) && *sigma_max_ > *sigma_min_, "--sigma-max", *sigma_max_,
+                  "be > --sigma-min = " + Num(*sigma_min_, 17));
+    const FrequencyResponseOptions base = Options(0.6, 1.5);
+    TwoParameterOptions options;
+    options.method = base.method;
+    options.harmonic_balance = base.harmonic_balance;
+    options.continuation.max_points = base.continuation.max_points;
+    options.omega_min = 0.6;
+    options.omega_max = 1.5;
+    const FoldLocus locus = HertzFoldLocus(zeta, *sigma_min_, *sigma_max_, options);
+    if (!locus.ok()) throw NotConverged(locus.summary.BriefReport());
+    const auto point_json = [&](const LocusPoint& p) {
+      nlohmann::json j = {{"sigma", p.sigma},
+                          {"omega", p.omega},
+                          {"frequency_hz", scales.FrequencyHz(p.omega)},
+                          {"forcing_n", p.sigma * scales.static_load},
+                          {"eta_min", p.eta_min},
+                          {"eta_max", p.eta_max}};
+      if (!p.jump.empty()) j["jump"] = p.jump;
+      return j;
+    };
+    if (json_) {
+      nlohmann::json points = nlohmann::json::array(), grazing = nlohmann::json::array();
+      for (const LocusPoint& p : locus.points) points.push_back(point_json(p));
+      for (const LocusPoint& p : locus.grazing) grazing.push_back(point_json(p));
+      PrintJson({{"zeta", zeta},
+                 {"method", method_},
+                 {"sigma_min", *sigma_min_},
+                 {"sigma_max", *sigma_max_},
+                 {"locus", points},
+                 {"cusp", locus.has_cusp ? point_json(locus.cusp) : nlohmann::json(nullptr)},
+                 {"grazing", grazing},
+                 {"note", locus.note},
+                 {"summary", locus.summary.BriefReport()}});
+      return kExitOk;
+    }
+    std::cout << "Fold locus (" << (method_ == "shooting" ? "shooting" : "harmonic balance")
+              << "): zeta = " << Num(zeta) << ", sigma in [" << Num(*sigma_min_) << ", "
+              << Num(*sigma_max_) << "], f_N = " << Num(scales.f_n, 8) << " Hz\n";
+    std::vector<std::vector<std::string>> rows{{"sigma", "Fe [N]", "omega", "f [Hz]", "jump", "eta_min", "eta_max"}};
+    for (const LocusPoint& p : locus.points) {
+      rows.push_back({Num(p.sigma, 10), Num(p.sigma * scales.static_load, 6), Num(p.omega, 10),
+                      Num(scales.FrequencyHz(p.omega), 8), p.jump.empty() ? "cusp" : p.jump,
+                      Num(p.eta_min, 8), Num(p.eta_max, 8)});
+    }
+    if (!locus.points.empty()) PrintTable(rows);
+    if (locus.has_cusp) {
+      std::cout << "cusp (hysteresis is born): sigma = " << Num(locus.cusp.sigma, 10) << " ("
+                << Num(locus.cusp.sigma * scales.static_load, 6) << " N), omega = "
+                << Num(locus.cusp.omega, 10) << " (" << Num(scales.FrequencyHz(locus.cusp.omega), 8)
+                << " Hz)\n";
+    }
+    for (const LocusPoint& g : locus.grazing) {
+      std::cout << "the " << g.jump << " fold's orbit starts to lose contact at sigma = " << Num(g.sigma, 10)
+                << ", omega = " << Num(g.omega, 10) << "\n";
+    }
+    if (!locus.note.empty()) std::cout << "note: " << locus.note << "\n";
+    std::cout << locus.summary.BriefReport() << "\n";
+    return kExitOk;
+  }
+
   std::optional<double> sigma_min_, sigma_max_;
 };
 

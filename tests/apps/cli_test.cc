@@ -83,7 +83,19 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"frf --harmonics 0", "--harmonics = 0"},
       {"frf --plot curve.pdf", "curve.pdf"},
       {"frf --method collocation", "collocation"},
-      {"jumps --sigma-min 0.01 --sigma-max 0.02", "--sigma-min"},
+      {"jumps --sigma-min 0.01", "--sigma-max"},
+      {"jumps --sigma-min 0.02 --sigma-max 0.01", "--sigma-max = 0.01"},
+      {"jumps --sigma-min -0.01 --sigma-max 0.01", "--sigma-min = -0.01"},
+      {"jumps --sigma 0.01 --sigma-min 0.01 --sigma-max 0.02", "--sigma"},
+      {"contact-loss --zeta -0.005", "--zeta = -0.005"},
+      {"contact-loss --omega-min 1.0 --omega-max 0.9", "--omega-max = 0.9"},
+      {"contact-loss --sigma-max 0", "--sigma-max = 0"},
+      {"contact-loss --method collocation", "collocation"},
+      {"contact-loss --plot plane.pdf", "plane.pdf"},
+      {"contact-loss --zeta-min 0.01", "--zeta-max"},
+      {"contact-loss --zeta-min 0.01 --zeta-max 0.005", "--zeta-max = 0.005"},
+      {"contact-loss --zeta-min 0.004 --zeta-max 0.005 --threads 0", "--threads = 0"},
+      {"contact-loss --zeta-min 0.004 --zeta-max 0.005 --zeta-steps 1", "--zeta-steps = 1"},
       {"jumps --tolerance 0", "--tolerance = 0"},
       {"floquet --sigma 0.013 --zeta 0.005", "--omega"},
       {"floquet --omega 1.6", "--omega-max = 1.5"},
@@ -175,6 +187,55 @@ TEST(Cli, JumpsJsonGivesBothFoldsWithTheirDirections) {
     }
   }
   EXPECT_TRUE(j["warnings"].empty());
+}
+
+TEST(Cli, JumpsLocusMeetsAtTheCusp) {
+  const Result r = RunCli("jumps --zeta 0.005 --sigma-min 0.005 --sigma-max 0.012 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["cusp"].is_object());
+  int down = 0, up = 0;
+  for (const auto& p : j["locus"]) {
+    if (p.contains("jump")) (p["jump"] == "down" ? down : up) += 1;
+    EXPECT_GE(p["sigma"].get<double>(), j["cusp"]["sigma"].get<double>() - 1e-12);
+  }
+  EXPECT_GE(down, 3);
+  EXPECT_GE(up, 3);
+  // Same as the library's locus (tests/periodic/contact_loss_test.cc), printed in full.
+  EXPECT_NEAR(j["cusp"]["omega"].get<double>(), 0.99153340, 1e-7);
+  // Below the cusp there is nothing to trace, which is an answer, not a failure.
+  const Result below = RunCli("jumps --zeta 0.005 --sigma-min 0.001 --sigma-max 0.003 --json");
+  ASSERT_EQ(below.status, 0) << below.err;
+  const auto none = nlohmann::json::parse(below.out);
+  EXPECT_TRUE(none["locus"].empty());
+  EXPECT_TRUE(none["cusp"].is_null());
+  EXPECT_FALSE(none["note"].get<std::string>().empty());
+}
+
+TEST(Cli, ContactLossGivesSigmaStarTheBoundaryAndAPlot) {
+  const std::string plot = ::testing::TempDir() + "plane.png";
+  const Result r = RunCli("contact-loss --zeta 0.005 --omega-min 0.9 --omega-max 1.0 --json --plot " + plot);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"sigma_star", "omega_star", "boundary"}) EXPECT_TRUE(j.contains(key)) << key;
+  // The library value (HB) of tests/periodic/contact_loss_test.cc, to its printed digits.
+  EXPECT_NEAR(j["sigma_star"].get<double>(), 0.0132976669, 1e-9);
+  double lowest = 1.0;
+  for (const auto& p : j["boundary"]) lowest = std::min(lowest, p["sigma"].get<double>());
+  EXPECT_NEAR(lowest, j["sigma_star"].get<double>(), 1e-6);  // the minimum lies between points
+  std::ifstream png(plot, std::ios::binary);
+  char magic[4] = {};
+  png.read(magic, 4);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  // The map: sigma_star grows with zeta, and is the same on one or two threads.
+  const Result one = RunCli("contact-loss --zeta-min 0.004 --zeta-max 0.006 --zeta-steps 3 --threads 1 --json");
+  const Result two = RunCli("contact-loss --zeta-min 0.004 --zeta-max 0.006 --zeta-steps 3 --threads 2 --json");
+  ASSERT_EQ(one.status, 0) << one.err;
+  ASSERT_EQ(two.status, 0) << two.err;
+  EXPECT_EQ(nlohmann::json::parse(one.out)["map"], nlohmann::json::parse(two.out)["map"]);
+  const auto map = nlohmann::json::parse(one.out)["map"];
+  ASSERT_EQ(map.size(), 3u);
+  EXPECT_LT(map[0]["sigma_star"].get<double>(), map[2]["sigma_star"].get<double>());
 }
 
 TEST(Cli, FrfJsonCsvAndPlot) {

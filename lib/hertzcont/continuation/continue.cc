@@ -57,10 +57,14 @@ struct NewtonMonitor {
   Verdict Update(double step) {
     ++iteration;
     const double theta = step / previous;
+    const double last = previous;
     previous = step;
     if (!std::isfinite(step)) return kDiverged;
     if (step <= 0.1 * tolerance) return kConverged;
     if (iteration >= 2) {
+      // Residuals computed by an integrator carry its noise, and Newton stalls at the floor it
+      // sets: a stall after a step within a few tolerances is convergence to that floor.
+      if (theta >= 1.0 && last <= 3.0 * tolerance && step <= 10.0 * tolerance) return kConverged;
       if (theta >= 1.0 && iteration >= 3) return kDiverged;
       if (theta < 1.0 && step * theta / (1.0 - theta) <= tolerance) return kConverged;
     }

@@ -5,22 +5,15 @@
 #include <stdexcept>
 
 #include "hertzcont/core/check.h"
+#include "hertzcont/io/detail/gnuplot.h"
 
 namespace hertzcont {
 namespace {
 
-std::string Full(double x) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", x);
-  return buffer;
-}
+using detail::Full;
 
 double Quantity(const OrbitSummary& o, PlotQuantity q) {
   return q == PlotQuantity::kLoadRms ? o.ft_rms : 0.5 * (o.eta_max - o.eta_min);
-}
-
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 }  // namespace
@@ -47,17 +40,8 @@ void WriteFrequencyResponseCsv(const FrequencyResponse& r, const RigScales* rig,
 
 void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& options,
                            const std::string& path) {
-  std::string terminal;
-  if (EndsWith(path, ".png")) {
-    terminal = "pngcairo size 1100,750 font 'DejaVu Sans,12'";
-  } else if (EndsWith(path, ".svg")) {
-    terminal = "svg size 1100,750 dynamic font 'DejaVu Sans,12'";
-  } else {
-    throw std::invalid_argument("--plot = '" + path + "' must end in .png or .svg");
-  }
   std::ostringstream script;
-  script << "set terminal " << terminal << "\n";
-  script << "set output '" << path << "'\n";
+  script << detail::GnuplotOutput(path);
   script << "set grid\nset key top right\n";  // softening: the resonance leans left
 
   std::string xlabel = "excitation frequency {/Symbol w}/{/Symbol w}_N";
@@ -122,16 +106,7 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
               "'grazing (contact loss)'";
   }
   script << "\n";
-  // gnuplot talks on stderr only: stdout may carry a JSON document.
-  FILE* pipe = popen("gnuplot 1>&2", "w");
-  if (pipe == nullptr) throw std::runtime_error("cannot start gnuplot (install gnuplot-nox)");
-  const std::string text = script.str();
-  std::fwrite(text.data(), 1, text.size(), pipe);
-  const int status = pclose(pipe);
-  if (status != 0) {
-    throw std::runtime_error("gnuplot failed (exit status " + std::to_string(status) +
-                             "); is gnuplot-nox installed?");
-  }
+  detail::RunGnuplot(script.str());
 }
 
 }  // namespace hertzcont

@@ -17,6 +17,19 @@
 
 namespace hertzcont {
 
+ContinuationOptions TwoParameterContinuation() {
+  ContinuationOptions c;
+  c.max_step = 0.02;
+  return c;
+}
+
+ShootingOptions TwoParameterShooting() {
+  ShootingOptions s;
+  s.integrator.relative_tolerance = 1e-12;
+  s.integrator.absolute_tolerance = 1e-14;
+  return s;
+}
+
 bool TwoParameterOptions::IsValid(std::string* why) const {
   return CheckNested(harmonic_balance, "harmonic_balance", why) &&
          CheckNested(shooting, "shooting", why) &&
@@ -170,8 +183,15 @@ std::vector<BranchPoint> RunPoints(const Branch& run, bool to_first_fold, const 
 }
 
 ContinuationOptions TwoParameterSettings(const TwoParameterOptions& options, double sigma_lo,
-                                         double sigma_hi, int direction) {
+                                         double sigma_hi, int direction,
+                                         bool second_derivatives = false) {
   ContinuationOptions c = options.continuation;
+  if (options.method == PeriodicMethod::kShooting && second_derivatives) {
+    // The fold system's test function is a bordered solve on the integrated monodromy, which
+    // amplifies the integrator's noise (relative_tolerance) about a hundredfold near the fold.
+    c.newton_tolerance =
+        std::max(c.newton_tolerance, 100.0 * options.shooting.integrator.relative_tolerance);
+  }
   c.lambda_min = sigma_lo;
   c.lambda_max = sigma_hi;
   c.direction = direction;
@@ -215,10 +235,12 @@ FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
     }
   }
   if (sigma0 == 0.0) {
-    Fail("no two folds in omega in [" + FormatValue(options.omega_min) + ", " +
-             FormatValue(options.omega_max) + "] at sigma = " + FormatValue(starts[0]) +
-             " or " + FormatValue(sigma_max) + ": the window lies below the cusp",
-         &locus.summary);
+    if (locus.summary.ok()) {
+      // Not a failure: the curves were traced and have fewer than two folds.
+      locus.note = "no two folds in omega in [" + FormatValue(options.omega_min) + ", " +
+                   FormatValue(options.omega_max) + "] at sigma = " + FormatValue(starts[0]) +
+                   " or " + FormatValue(sigma_max) + ": the window lies below the cusp";
+    }
     return locus;
   }
   std::vector<const Event*> folds;
@@ -247,7 +269,7 @@ FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
       Vector z0(n + 1);
       z0 << fold.point.u, fold.point.lambda;
       FoldSystem system(orbits.orbit(), fold.point.tangent.head(n), z0, sigma0);
-      ContinuationOptions c = TwoParameterSettings(options, sigma_min, sigma_max, direction);
+      ContinuationOptions c = TwoParameterSettings(options, sigma_min, sigma_max, direction, true);
       if (direction < 0) c.stop_after_folds = 1;  // the cusp
       // Harmonic balance of the switched force converges too slowly in H to follow a fold
       // into contact loss: its locus ends where the fold orbit grazes (shooting goes on).
@@ -266,7 +288,22 @@ FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
       }
       Accumulate(run.summary, &locus.summary);
       for (const Event& e : run.events) {
-        if (e.type == EventType::kGrazing) locus.grazing.push_back(MakeLocusPoint(orbits, e.point, jump));
+        if (e.type != EventType::kGrazing) continue;
+        if (e.located) {
+          locus.grazing.push_back(MakeLocusPoint(orbits, e.point, jump));
+          continue;
+        }
+        // The period map is only continuous (not differentiable) where an orbit starts to
+        // lose contact, so the locus has a corner there and the corrector may not converge
+        // on it: the bracket is reported instead.
+        const auto& a = run.points[static_cast<size_t>(e.after_point)];
+        const double other = static_cast<size_t>(e.after_point) + 1 < run.points.size()
+                                 ? run.points[static_cast<size_t>(e.after_point) + 1].lambda
+                                 : a.lambda;
+        if (!locus.note.empty()) locus.note += "; ";
+        locus.note += "the " + jump + " fold's orbit starts to lose contact between sigma = " +
+                      FormatValue(std::min(a.lambda, other)) + " and " +
+                      FormatValue(std::max(a.lambda, other)) + " (not located)";
       }
       const Event* cusp = nullptr;
       const std::vector<BranchPoint> points = RunPoints(run, direction < 0, &cusp);

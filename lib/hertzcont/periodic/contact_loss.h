@@ -11,12 +11,21 @@
 
 namespace hertzcont {
 
+/// The continuation defaults of the two-parameter runs: max_step 0.02.
+ContinuationOptions TwoParameterContinuation();
+/// The shooting defaults of the two-parameter runs: rtol 1e-12, atol 1e-14.
+ShootingOptions TwoParameterShooting();
+
 struct TwoParameterOptions {
   PeriodicMethod method{PeriodicMethod::kHarmonicBalance};
   HarmonicBalanceOptions harmonic_balance{};  ///< hill_harmonics is not used here
-  ShootingOptions shooting{};                 ///< stability_monitor is not used here
+  /// stability_monitor is not used here. The integrator is ten times tighter than for
+  /// one-parameter curves by default: grazing orbits are checked to 1e-9, and near the
+  /// jump-down fold the boundary's problem amplifies the integrator's noise ~100 times.
+  ShootingOptions shooting{TwoParameterShooting()};
   /// Settings of the two-parameter runs (lambda = sigma; its bounds are set by each routine).
-  ContinuationOptions continuation{};
+  /// Smaller steps than for one-parameter curves by default: the curves are drawn from them.
+  ContinuationOptions continuation{TwoParameterContinuation()};
   /// Curves are traced while omega stays in [omega_min, omega_max].
   double omega_min{0.7};
   double omega_max{1.2};
@@ -52,7 +61,7 @@ struct FoldLocus {
 
 /// Folds of the primary resonance for sigma in [sigma_min, sigma_max], by continuation of the
 /// fold system from the two folds of a one-parameter curve inside the window. Throws
-/// std::invalid_argument on bad input; a window without folds is reported in the summary.
+/// std::invalid_argument on bad input; a window without folds gives no points and a note.
 FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
                          const TwoParameterOptions& options = {});
 
