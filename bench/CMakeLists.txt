@@ -7,3 +7,6 @@ add_dependencies(bench_frf hertzcont_cli)
 
 add_executable(bench_shooting bench_shooting.cc)
 target_link_libraries(bench_shooting PRIVATE hertzcont::hertzcont benchmark::benchmark hertzcont_warnings)
+
+add_executable(bench_contact_loss bench_contact_loss.cc)
+target_link_libraries(bench_contact_loss PRIVATE hertzcont::hertzcont benchmark::benchmark hertzcont_warnings)

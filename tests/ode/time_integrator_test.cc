@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "hertzcont/analytic/contact_loss_estimate.h"
 #include "hertzcont/analytic/exact_backbone.h"
 #include "hertzcont/model/duffing_oscillator.h"
 #include "hertzcont/model/hertz_contact.h"
@@ -73,6 +74,21 @@ TEST(TimeIntegrator, MeasuredPeriodMatchesExactBackbone) {
     EXPECT_LT(std::abs(integrated.period - exact.period) / exact.period, 1e-9) << alpha;
     EXPECT_NEAR(integrated.eta_max, exact.eta_max, 1e-9) << alpha;
   }
+}
+
+TEST(TimeIntegrator, GrazingFreeOrbitMatchesItsClosedFormAndConstants) {
+  // The dissipation integral of the grazing free orbit is 10/sqrt(3) in closed form
+  // (docs/theory.md): the CVODE trapezoid sum over 4096 samples reaches it to ~1e-9 at rtol
+  // 1e-13 (the spread over rtol 1e-11..1e-13 is 1.3e-9). Its fundamental, which has no
+  // closed form, must match the constant the small-damping estimate uses, to that spread.
+  IntegratorOptions tight;
+  tight.relative_tolerance = 1e-13;
+  tight.absolute_tolerance = 1e-15;
+  const GrazingFreeOrbit orbit = MeasureGrazingFreeOrbit(tight);
+  EXPECT_NEAR(orbit.dissipation, 10.0 / std::sqrt(3.0), 3e-9);
+  EXPECT_NEAR(orbit.fundamental, kGrazingFundamental, 3e-10);
+  EXPECT_NEAR(orbit.omega0, ExactBackbone(1.5).omega0, 1e-11);
+  EXPECT_NEAR(orbit.sigma_star_per_zeta(), SmallDampingSigmaStar(1.0), 1e-9);
 }
 
 TEST(TimeIntegrator, StopConditionHonoursDirection) {

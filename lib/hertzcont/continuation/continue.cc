@@ -466,10 +466,28 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
                     "the corrector failed after refining the discretisation at lambda = " +
                         FormatValue(lambda));
     };
+    // When the refined discretisation cannot be corrected at the new point (e.g. the step
+    // went into contact loss, where harmonic balance needs far more harmonics), the step is
+    // retried shorter from the last point, carried to the refined discretisation.
+    const auto retreat = [&]() {
+      BranchPoint last = branch.points.back();
+      if (h <= options.min_step || !carry(&last)) return false;
+      branch.points.back() = last;
+      y = Stack(last.u, last.lambda);
+      t = last.tangent;
+      h = std::max(0.5 * h, options.min_step);
+      ++summary.rejected_steps;
+      return true;
+    };
     if (!beyond && problem.Adapt(point.u, point.lambda)) {
       ++summary.adaptations;
-      if (!carry(&point)) return refinement_failed(point.lambda);
+      if (!carry(&point)) {
+        if (retreat()) continue;
+        return refinement_failed(point.lambda);
+      }
     }
+    bool retried = false;
+    const size_t events_before = branch.events.size();
     if (options.locate_events) {
       // Events are located at the end point's discretisation; if an event itself needs a
       // finer one (a fold or grazing orbit may be the hardest point of the segment), refine
@@ -492,8 +510,16 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
         if (!refined) break;
         ++summary.adaptations;
         branch.events.resize(first);
-        if (!carry(&point)) return refinement_failed(point.lambda);
+        if (!carry(&point)) {
+          retried = retreat();
+          if (retried) break;
+          return refinement_failed(point.lambda);
+        }
       }
+    }
+    if (retried) {
+      branch.events.resize(events_before);
+      continue;
     }
     y_new = Stack(point.u, point.lambda);
     t_new = point.tangent;

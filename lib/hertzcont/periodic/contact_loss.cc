@@ -7,12 +7,12 @@
 #include <memory>
 #include <thread>
 
+#include "hertzcont/analytic/contact_loss_estimate.h"
 #include "hertzcont/analytic/exact_backbone.h"
 #include "hertzcont/analytic/multiple_scales.h"
 #include "hertzcont/continuation/continue.h"
 #include "hertzcont/core/check.h"
 #include "hertzcont/model/hertz_contact.h"
-#include "hertzcont/ode/free_vibration.h"
 #include "hertzcont/periodic/two_parameter.h"
 
 namespace hertzcont {
@@ -44,31 +44,22 @@ bool TwoParameterOptions::IsValid(std::string* why) const {
 
 namespace {
 
-// One orbit discretisation of the Hertz contact, by the chosen method, with the load's
-// amplitude 1 so that the forcing scale is sigma itself. `parameter` is the one-parameter
-// continuation's lambda; the two-parameter systems use EvaluateAt and ignore it.
+// One orbit discretisation of the Hertz contact by the chosen method, its load's amplitude
+// `sigma`: a one-parameter problem in omega at that forcing. The two-parameter systems call
+// EvaluateAt with the forcing scale; built with sigma = 1, that scale is sigma itself.
 class HertzOrbits {
  public:
-  enum class Lambda { kOmega, kSigma };
-  HertzOrbits(double zeta, const TwoParameterOptions& options, Lambda lambda, double fixed)
-      : model_(zeta) {
-    // lambda = omega: the load carries sigma = fixed; lambda = sigma: it carries omega = fixed.
-    unit_ = lambda == Lambda::kOmega ? fixed : 1.0;
-    const HarmonicLoad load = lambda == Lambda::kOmega ? HertzContact::Load(fixed, 0.0)
-                                                       : HertzContact::Load(1.0, fixed);
+  HertzOrbits(double zeta, const TwoParameterOptions& options, double sigma)
+      : model_(zeta), unit_(sigma) {
+    const HarmonicLoad load = HertzContact::Load(sigma, 0.0);
     if (options.method == PeriodicMethod::kShooting) {
       ShootingOptions s = options.shooting;
       s.stability_monitor = false;
-      shooting_ = std::make_unique<Shooting>(
-          model_, load, s,
-          lambda == Lambda::kOmega ? Shooting::Parameter::kOmega : Shooting::Parameter::kForcingScale);
+      shooting_ = std::make_unique<Shooting>(model_, load, s);
     } else {
       HarmonicBalanceOptions h = options.harmonic_balance;
       h.hill_harmonics = 0;
-      hb_ = std::make_unique<HarmonicBalance>(
-          model_, load, h,
-          lambda == Lambda::kOmega ? HarmonicBalance::Parameter::kOmega
-                                   : HarmonicBalance::Parameter::kForcingScale);
+      hb_ = std::make_unique<HarmonicBalance>(model_, load, h);
     }
   }
   ContinuationProblem& problem() {
@@ -104,7 +95,7 @@ class HertzOrbits {
 
  private:
   HertzContact model_;
-  double unit_ = 1.0;  // the load's amplitude: the forcing scale is sigma / unit_
+  double unit_;  // the load's amplitude: the forcing scale is sigma / unit_
   std::unique_ptr<HarmonicBalance> hb_;
   std::unique_ptr<Shooting> shooting_;
 };
@@ -219,7 +210,7 @@ FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
   Branch curve;
   double sigma0 = 0.0;
   for (double s : starts) {
-    HertzOrbits trial(zeta, options, HertzOrbits::Lambda::kOmega, s);
+    HertzOrbits trial(zeta, options, s);
     ContinuationOptions c = options.continuation;
     c.lambda_min = options.omega_min;
     c.lambda_max = options.omega_max;
@@ -247,7 +238,7 @@ FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
   for (const Event& e : curve.events) {
     if (e.type == EventType::kFold) folds.push_back(&e);
   }
-  HertzOrbits labels(zeta, options, HertzOrbits::Lambda::kOmega, sigma0);
+  HertzOrbits labels(zeta, options, sigma0);
   const auto amplitude = [&](const Event& e) {
     const OrbitSummary s = labels.Summarize(e.point.u, e.point.lambda, sigma0);
     return s.eta_max - s.eta_min;
@@ -263,7 +254,7 @@ FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
     std::vector<LocusPoint> above, below;
     for (const int direction : {+1, -1}) {
       // Unit amplitude: the two-parameter systems' forcing scale is sigma itself.
-      HertzOrbits orbits(zeta, options, HertzOrbits::Lambda::kOmega, 1.0);
+      HertzOrbits orbits(zeta, options, 1.0);
       orbits.Fit(fold.point.u);
       const int n = static_cast<int>(fold.point.u.size());
       Vector z0(n + 1);
@@ -341,33 +332,40 @@ FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
 
 namespace {
 
-// The first grazing orbit met when sigma grows at a frequency just above omega0(3/2), the
-// backbone's grazing frequency; false if there is none below sigma_max. At small damping
-// omega_star is omega0(3/2) itself, where the boundary has its fold in sigma: starting there
-// the grazing system could not be corrected at fixed sigma. The boundary's width in omega
-// scales with zeta, so 2 zeta above it sigma_c is about 1.3 sigma_star.
+// A grazing orbit to start from: the frequency response at a forcing just above the
+// small-damping estimate of sigma_star, traced from below resonance to its first grazing
+// orbit (near the peak, close to the boundary's minimum). If that forcing is still below the
+// boundary (the estimate is low at large damping), it grows by half until sigma_max. False if
+// no grazing orbit is found.
 bool FirstGrazingOrbit(double zeta, const TwoParameterOptions& options, double estimate,
                        HertzOrbits* orbits, Vector* u, double* omega, double* sigma,
                        ContactLossBoundary* result) {
-  *omega = std::clamp(ExactBackbone(1.5).omega0 + 2.0 * zeta, options.omega_min, options.omega_max);
-  HertzOrbits start(zeta, options, HertzOrbits::Lambda::kSigma, *omega);
-  ContinuationOptions c = options.continuation;
-  const double sigma_lo = std::min(0.05 * estimate, 0.5 * options.sigma_max);
-  c.lambda_min = 0.5 * sigma_lo;
-  c.lambda_max = options.sigma_max;
-  c.direction = +1;
-  StopAtContactLoss stop;
-  const Branch run = Continue(start.problem(), start.Guess(*omega, sigma_lo), sigma_lo, c, &stop);
-  Accumulate(run.summary, &result->summary);
-  for (const Event& e : run.events) {
-    if (e.type != EventType::kGrazing) continue;
-    *u = e.point.u;
-    *sigma = e.point.lambda;
-    orbits->Fit(*u);
-    return true;
+  const double omega_peak = ExactBackbone(1.5).omega0;
+  const double omega_start = std::max(options.omega_min, omega_peak - 0.1 - 10.0 * zeta);
+  const double omega_end = options.omega_max;
+  for (double s = 1.02 * estimate; s <= options.sigma_max; s *= 1.5) {
+    HertzOrbits start(zeta, options, s);
+    ContinuationOptions c = options.continuation;
+    // The path to the grazing orbit is not output: large steps are fine.
+    c.max_step = std::max(c.max_step, ContinuationOptions{}.max_step);
+    c.lambda_min = omega_start;
+    c.lambda_max = omega_end;
+    c.direction = +1;
+    StopAtContactLoss stop;
+    const Branch run = Continue(start.problem(), start.Guess(omega_start, s), omega_start, c, &stop);
+    Accumulate(run.summary, &result->summary);
+    if (!run.summary.ok()) return false;
+    for (const Event& e : run.events) {
+      if (e.type != EventType::kGrazing || !e.located) continue;
+      *u = e.point.u;
+      *omega = e.point.lambda;
+      *sigma = s;
+      orbits->Fit(*u);
+      return true;
+    }
   }
-  Fail("no grazing orbit at omega = " + FormatValue(*omega) + " for sigma <= " +
-           FormatValue(options.sigma_max),
+  Fail("no grazing orbit for omega in [" + FormatValue(omega_start) + ", " + FormatValue(omega_end) +
+           "] and sigma <= " + FormatValue(options.sigma_max),
        &result->summary);
   return false;
 }
@@ -379,11 +377,11 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
   RequireValid(options, "TwoParameterOptions");
   ContactLossBoundary result;
   result.zeta = zeta;
-  result.small_damping_estimate = MeasureGrazingFreeOrbit().sigma_star_per_zeta() * zeta;
+  result.small_damping_estimate = SmallDampingSigmaStar(zeta);
 
   double omega0 = 0.0, sigma0 = 0.0;
   Vector u0;
-  HertzOrbits orbits(zeta, options, HertzOrbits::Lambda::kOmega, 1.0);
+  HertzOrbits orbits(zeta, options, 1.0);
   if (!FirstGrazingOrbit(zeta, options, result.small_damping_estimate, &orbits, &u0, &omega0,
                          &sigma0, &result)) {
     return result;
@@ -397,7 +395,11 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
     orbits.Fit(u0);
     GrazingSystem system(orbits.orbit());
     ContinuationOptions c = TwoParameterSettings(options, 0.0, options.sigma_max, direction);
-    if (!whole_curve) c.stop_after_folds = 1;
+    if (!whole_curve) {
+      // Only the minimum is output: large steps to it.
+      c.stop_after_folds = 1;
+      c.max_step = std::max(c.max_step, ContinuationOptions{}.max_step);
+    }
     OmegaWindow window(options.omega_min, options.omega_max);
     const Branch run = Continue(system, z0, sigma0, c, &window);
     Accumulate(run.summary, &result.summary);
