@@ -41,7 +41,7 @@ void BM_SigmaStarByHarmonicBalance(benchmark::State& state) {
   options.harmonic_balance.truncation_tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
   SigmaStar(state, options);
 }
-BENCHMARK(BM_SigmaStarByHarmonicBalance)->Arg(9)->Arg(11)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SigmaStarByHarmonicBalance)->Arg(9)->Arg(10)->Arg(11)->Unit(benchmark::kMillisecond);
 
 void BM_SigmaStarByShooting(benchmark::State& state) {
   TwoParameterOptions options;

@@ -157,6 +157,7 @@ TEST(ContactLossBoundary, EveryPointGrazesByADirectShootingSolve) {
     newton.newton_tolerance = 1e-10;
     double worst = 0.0, worst_periodicity = 0.0, worst_own = 0.0;
     int at_fold = 0;
+    double worst_at = 0.0;
     for (const LocusPoint& p : b.boundary) {
       const Shooting direct(model, HertzContact::Load(p.sigma, 0.0), tight);
       Vector x = p.state;
@@ -183,12 +184,14 @@ TEST(ContactLossBoundary, EveryPointGrazesByADirectShootingSolve) {
         continue;
       }
       ASSERT_TRUE(SolveAtFixedLambda(direct, p.omega, &x, newton)) << p.omega << " " << p.sigma;
-      worst = std::max(worst, std::abs(direct.Analyse(x, p.omega).q0_min + 1.5));
+      const double error = std::abs(direct.Analyse(x, p.omega).q0_min + 1.5);
+      if (error > worst) worst_at = p.omega;
+      worst = std::max(worst, error);
     }
-    std::printf("%s: %zu points (%d near the fold), worst |eta_min + 3/2| %.3e re-solved, %.3e "
-                "own, periodicity %.3e\n",
+    std::printf("%s: %zu points (%d near the fold), worst |eta_min + 3/2| %.3e re-solved (at "
+                "omega = %.6f), %.3e own, periodicity %.3e\n",
                 method == PeriodicMethod::kShooting ? "shooting" : "hb", b.boundary.size(), at_fold,
-                worst, worst_own, worst_periodicity);
+                worst, worst_at, worst_own, worst_periodicity);
     // Shooting is exact to its integrator; HB's grazing orbits carry its truncation error,
     // algebraic at grazing (measured 3.7e-8 at the rig's grazing points).
     EXPECT_LT(worst, method == PeriodicMethod::kShooting ? 1e-9 : 1e-7);

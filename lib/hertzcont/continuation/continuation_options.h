@@ -26,6 +26,9 @@ struct ContinuationOptions {
   double max_corrector_distance{0.3};
   double max_step_growth{2.0};
   bool locate_events{true};
+  /// Folds among the events (false: only the monitors' sign changes are located, e.g. on a
+  /// path that only searches for a grazing orbit).
+  bool locate_folds{true};
   /// Stop once this many folds have been located (0: never), e.g. to find two jumps quickly.
   int stop_after_folds{0};
   /// Events are bisected along the branch until the arclength bracket is below this...

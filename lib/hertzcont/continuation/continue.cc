@@ -252,7 +252,9 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
   const Segment segment{problem, ws, options, Stack(a.u, a.lambda), a.tangent, &yb, &b.tangent, h};
   const int n = static_cast<int>(a.u.size());
   std::vector<std::pair<int, std::pair<double, double>>> changes;  // (monitor or -1, values)
-  if (a.tangent[n] * b.tangent[n] < 0.0) changes.push_back({-1, {a.tangent[n], b.tangent[n]}});
+  if (options.locate_folds && a.tangent[n] * b.tangent[n] < 0.0) {
+    changes.push_back({-1, {a.tangent[n], b.tangent[n]}});
+  }
   for (int i = 0; i < a.monitors.size() && i < b.monitors.size(); ++i) {
     if (a.monitors[i] * b.monitors[i] < 0.0) changes.push_back({i, {a.monitors[i], b.monitors[i]}});
   }

@@ -343,11 +343,19 @@ bool FirstGrazingOrbit(double zeta, const TwoParameterOptions& options, double e
   const double omega_peak = ExactBackbone(1.5).omega0;
   const double omega_start = std::max(options.omega_min, omega_peak - 0.1 - 10.0 * zeta);
   const double omega_end = options.omega_max;
+  // The search needs no more accuracy than a Newton start: a coarse truncation.
+  TwoParameterOptions coarse = options;
+  coarse.harmonic_balance.truncation_tolerance =
+      std::max(options.harmonic_balance.truncation_tolerance, 1e-6);
   for (double s = 1.02 * estimate; s <= options.sigma_max; s *= 1.5) {
-    HertzOrbits start(zeta, options, s);
+    HertzOrbits start(zeta, coarse, s);
     ContinuationOptions c = options.continuation;
-    // The path to the grazing orbit is not output: large steps are fine.
+    // The path to the grazing orbit is not output: large steps, and its folds are not
+    // located. With harmonic balance the grazing orbit is only roughly located on the coarse
+    // truncation (the grazing system corrects it); shooting's is exact at no extra cost.
     c.max_step = std::max(c.max_step, ContinuationOptions{}.max_step);
+    c.locate_folds = false;
+    if (options.method == PeriodicMethod::kHarmonicBalance) c.event_tolerance = 1e-4;
     c.lambda_min = omega_start;
     c.lambda_max = omega_end;
     c.direction = +1;
@@ -356,7 +364,7 @@ bool FirstGrazingOrbit(double zeta, const TwoParameterOptions& options, double e
     Accumulate(run.summary, &result->summary);
     if (!run.summary.ok()) return false;
     for (const Event& e : run.events) {
-      if (e.type != EventType::kGrazing || !e.located) continue;
+      if (e.type != EventType::kGrazing) continue;
       *u = e.point.u;
       *omega = e.point.lambda;
       *sigma = s;
@@ -385,6 +393,11 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
   if (!FirstGrazingOrbit(zeta, options, result.small_damping_estimate, &orbits, &u0, &omega0,
                          &sigma0, &result)) {
     return result;
+  }
+  // The search ran on a coarse truncation: refine the start to the requested one (the
+  // continuation adapts only the points after it).
+  for (int pass = 0; pass < 4 && orbits.orbit().AdaptOrbit(u0, AdaptPurpose::kEventPoint); ++pass) {
+    u0 = orbits.orbit().RemapOrbit(u0);
   }
   const int n = static_cast<int>(u0.size());
   Vector z0(n + 1);
