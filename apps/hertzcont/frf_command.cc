@@ -301,11 +301,13 @@ class JumpsCommand final : public ResponseCommandBase {
     RegisterCommon(sub);
     sub->add_option("--sigma-min", sigma_min_, "fold locus over a forcing range (two-parameter)");
     sub->add_option("--sigma-max", sigma_max_, "fold locus over a forcing range (two-parameter)");
+    sub->add_option("--zeta-min", zeta_min_, "fold locus over a damping range at --sigma (harmonic balance)");
+    sub->add_option("--zeta-max", zeta_max_, "fold locus over a damping range at --sigma (harmonic balance)");
     return sub;
   }
 
   int Run() override {
-    if (sigma_min_ || sigma_max_) return RunLocus();
+    if (sigma_min_ || sigma_max_ || zeta_min_ || zeta_max_) return RunLocus();
     double sigma, zeta;
     PhysicalRig rig;
     RigScales scales;
@@ -341,17 +343,28 @@ class JumpsCommand final : public ResponseCommandBase {
  private:
   // jumps --sigma-min A --sigma-max B: the fold locus by two-parameter continuation.
   int RunLocus() {
-    if (!sigma_min_ || !sigma_max_) {
-      throw std::invalid_argument("--sigma-min and --sigma-max go together (the fold locus)");
+    const bool in_zeta = zeta_min_ || zeta_max_;
+    if (in_zeta && (sigma_min_ || sigma_max_)) {
+      throw std::invalid_argument("--zeta-min/--zeta-max and --sigma-min/--sigma-max: give one range");
     }
-    if (sigma_) throw std::invalid_argument("--sigma cannot be combined with --sigma-min/--sigma-max");
+    const std::optional<double>& lo = in_zeta ? zeta_min_ : sigma_min_;
+    const std::optional<double>& hi = in_zeta ? zeta_max_ : sigma_max_;
+    const std::string name = in_zeta ? "zeta" : "sigma";
+    if (!lo || !hi) {
+      throw std::invalid_argument("--" + name + "-min and --" + name + "-max go together (the fold locus)");
+    }
+    if (!in_zeta && sigma_) throw std::invalid_argument("--sigma cannot be combined with --sigma-min/--sigma-max");
+    if (in_zeta && zeta_) throw std::invalid_argument("--zeta cannot be combined with --zeta-min/--zeta-max");
+    if (in_zeta && method_ == "shooting") {
+      throw std::invalid_argument("--method = shooting: the fold locus in zeta is computed by harmonic balance only");
+    }
     double sigma, zeta;
     PhysicalRig rig;
     RigScales scales;
     Resolve(&sigma, &zeta, &rig, &scales);
-    RequireOption(std::isfinite(*sigma_min_) && *sigma_min_ > 0.0, "--sigma-min", *sigma_min_, "be > 0");
-    RequireOption(std::isfinite(*sigma_max_) && *sigma_max_ > *sigma_min_, "--sigma-max", *sigma_max_,
-                  "be > --sigma-min = " + Num(*sigma_min_, 17));
+    RequireOption(std::isfinite(*lo) && *lo > 0.0, "--" + name + "-min", *lo, "be > 0");
+    RequireOption(std::isfinite(*hi) && *hi > *lo, "--" + name + "-max", *hi,
+                  "be > --" + name + "-min = " + Num(*lo, 17));
     const FrequencyResponseOptions base = Options(0.6, 1.5);
     TwoParameterOptions options;
     options.method = base.method;
@@ -359,10 +372,12 @@ class JumpsCommand final : public ResponseCommandBase {
     options.continuation.max_points = base.continuation.max_points;
     options.omega_min = 0.6;
     options.omega_max = 1.5;
-    const FoldLocus locus = HertzFoldLocus(zeta, *sigma_min_, *sigma_max_, options);
+    const FoldLocus locus = in_zeta ? HertzFoldLocusInDamping(sigma, *lo, *hi, options)
+                                    : HertzFoldLocus(zeta, *lo, *hi, options);
     if (!locus.ok()) throw NotConverged(locus.summary.BriefReport());
     const auto point_json = [&](const LocusPoint& p) {
       nlohmann::json j = {{"sigma", p.sigma},
+                          {"zeta", p.zeta},
                           {"omega", p.omega},
                           {"frequency_hz", scales.FrequencyHz(p.omega)},
                           {"forcing_n", p.sigma * scales.static_load},
@@ -375,10 +390,11 @@ class JumpsCommand final : public ResponseCommandBase {
       nlohmann::json points = nlohmann::json::array(), grazing = nlohmann::json::array();
       for (const LocusPoint& p : locus.points) points.push_back(point_json(p));
       for (const LocusPoint& p : locus.grazing) grazing.push_back(point_json(p));
-      PrintJson({{"zeta", zeta},
+      PrintJson({{"parameter", name},
+                 {in_zeta ? "sigma" : "zeta", in_zeta ? sigma : zeta},
                  {"method", method_},
-                 {"sigma_min", *sigma_min_},
-                 {"sigma_max", *sigma_max_},
+                 {name + "_min", *lo},
+                 {name + "_max", *hi},
                  {"locus", points},
                  {"cusp", locus.has_cusp ? point_json(locus.cusp) : nlohmann::json(nullptr)},
                  {"grazing", grazing},
@@ -387,31 +403,33 @@ class JumpsCommand final : public ResponseCommandBase {
       return kExitOk;
     }
     std::cout << "Fold locus (" << (method_ == "shooting" ? "shooting" : "harmonic balance")
-              << "): zeta = " << Num(zeta) << ", sigma in [" << Num(*sigma_min_) << ", "
-              << Num(*sigma_max_) << "], f_N = " << Num(scales.f_n, 8) << " Hz\n";
-    std::vector<std::vector<std::string>> rows{{"sigma", "Fe [N]", "omega", "f [Hz]", "jump", "eta_min", "eta_max"}};
+              << "): " << (in_zeta ? "sigma = " + Num(sigma) : "zeta = " + Num(zeta)) << ", "
+              << name << " in [" << Num(*lo) << ", " << Num(*hi) << "], f_N = " << Num(scales.f_n, 8)
+              << " Hz\n";
+    std::vector<std::vector<std::string>> rows{{"sigma", "zeta", "Fe [N]", "omega", "f [Hz]", "jump", "eta_min", "eta_max"}};
     for (const LocusPoint& p : locus.points) {
-      rows.push_back({Num(p.sigma, 10), Num(p.sigma * scales.static_load, 6), Num(p.omega, 10),
+      rows.push_back({Num(p.sigma, 10), Num(p.zeta, 10), Num(p.sigma * scales.static_load, 6), Num(p.omega, 10),
                       Num(scales.FrequencyHz(p.omega), 8), p.jump.empty() ? "cusp" : p.jump,
                       Num(p.eta_min, 8), Num(p.eta_max, 8)});
     }
     if (!locus.points.empty()) PrintTable(rows);
     if (locus.has_cusp) {
       std::cout << "cusp (hysteresis is born): sigma = " << Num(locus.cusp.sigma, 10) << " ("
-                << Num(locus.cusp.sigma * scales.static_load, 6) << " N), omega = "
+                << Num(locus.cusp.sigma * scales.static_load, 6) << " N), zeta = "
+                << Num(locus.cusp.zeta, 10) << ", omega = "
                 << Num(locus.cusp.omega, 10) << " (" << Num(scales.FrequencyHz(locus.cusp.omega), 8)
                 << " Hz)\n";
     }
     for (const LocusPoint& g : locus.grazing) {
       std::cout << "the " << g.jump << " fold's orbit starts to lose contact at sigma = " << Num(g.sigma, 10)
-                << ", omega = " << Num(g.omega, 10) << "\n";
+                << ", zeta = " << Num(g.zeta, 10) << ", omega = " << Num(g.omega, 10) << "\n";
     }
     if (!locus.note.empty()) std::cout << "note: " << locus.note << "\n";
     std::cout << locus.summary.BriefReport() << "\n";
     return kExitOk;
   }
 
-  std::optional<double> sigma_min_, sigma_max_;
+  std::optional<double> sigma_min_, sigma_max_, zeta_min_, zeta_max_;
 };
 
 class FloquetCommand final : public ResponseCommandBase {

@@ -87,6 +87,9 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"jumps --sigma-min 0.02 --sigma-max 0.01", "--sigma-max = 0.01"},
       {"jumps --sigma-min -0.01 --sigma-max 0.01", "--sigma-min = -0.01"},
       {"jumps --sigma 0.01 --sigma-min 0.01 --sigma-max 0.02", "--sigma"},
+      {"jumps --zeta-min 0.002", "--zeta-max"},
+      {"jumps --zeta-min 0.002 --zeta-max 0.008 --sigma-min 0.01 --sigma-max 0.02", "one range"},
+      {"jumps --zeta-min 0.002 --zeta-max 0.008 --method shooting", "shooting"},
       {"contact-loss --zeta -0.005", "--zeta = -0.005"},
       {"contact-loss --omega-min 1.0 --omega-max 0.9", "--omega-max = 0.9"},
       {"contact-loss --sigma-max 0", "--sigma-max = 0"},
@@ -203,6 +206,13 @@ TEST(Cli, JumpsLocusMeetsAtTheCusp) {
   EXPECT_GE(up, 3);
   // Same as the library's locus (tests/periodic/contact_loss_test.cc), printed in full.
   EXPECT_NEAR(j["cusp"]["omega"].get<double>(), 0.99153340, 1e-7);
+  // The same cusp from the locus in damping at the cusp's forcing.
+  const Result damping = RunCli("jumps --sigma " + nlohmann::json(j["cusp"]["sigma"]).dump() +
+                                " --zeta-min 0.003 --zeta-max 0.007 --json");
+  ASSERT_EQ(damping.status, 0) << damping.err;
+  const auto d = nlohmann::json::parse(damping.out);
+  EXPECT_EQ(d["parameter"], "zeta");
+  EXPECT_NEAR(d["cusp"]["zeta"].get<double>(), 0.005, 1e-8);
   // Below the cusp there is nothing to trace, which is an answer, not a failure.
   const Result below = RunCli("jumps --zeta 0.005 --sigma-min 0.001 --sigma-max 0.003 --json");
   ASSERT_EQ(below.status, 0) << below.err;

@@ -132,6 +132,38 @@ TEST(FoldLocus, CuspApproachesTheMultipleScalesCuspAtSmallDamping) {
   EXPECT_LT(sigma_errors.back(), 0.01);
 }
 
+TEST(FoldLocus, InDampingMeetsTheForcingLocusAtTheSameCusp) {
+  // Two different continuations of the same codimension-2 point: the cusp of the locus in
+  // sigma at zeta = 0.005 must be the cusp of the locus in zeta at that cusp's sigma.
+  const FoldLocus in_sigma = HertzFoldLocus(0.005, 0.004, 0.012);
+  ASSERT_TRUE(in_sigma.ok() && in_sigma.has_cusp) << in_sigma.summary.BriefReport();
+  const FoldLocus in_zeta = HertzFoldLocusInDamping(in_sigma.cusp.sigma, 0.002, 0.008);
+  ASSERT_TRUE(in_zeta.ok()) << "[" << in_zeta.summary.BriefReport() << "] note: " << in_zeta.note;
+  ASSERT_TRUE(in_zeta.has_cusp);
+  EXPECT_EQ(in_zeta.parameter, "zeta");
+  std::printf("cusp in zeta: zeta %.12f omega %.12f (in sigma: %.12f)\n", in_zeta.cusp.zeta,
+              in_zeta.cusp.omega, in_sigma.cusp.omega);
+  // Both cusps are located to the fold tangent tolerance along their loci; the loci are
+  // tangent to each other's parameter there, so the other coordinate moves at second order.
+  EXPECT_NEAR(in_zeta.cusp.zeta, 0.005, 1e-8);
+  EXPECT_NEAR(in_zeta.cusp.omega, in_sigma.cusp.omega, 1e-8);
+  // Points of the locus in zeta are folds of one-parameter curves at their damping (away
+  // from contact loss, where HB's folds carry its slow truncation).
+  int checked = 0;
+  for (const LocusPoint& p : in_zeta.points) {
+    if (p.jump.empty() || p.zeta > 0.0045 || p.eta_min < -1.4 || checked >= 4) continue;
+    FrequencyResponseOptions options;
+    options.stop_after_two_folds = true;
+    options.stability = false;
+    const FrequencyResponse curve = HertzFrequencyResponse(p.sigma, p.zeta, options);
+    ASSERT_EQ(curve.folds.size(), 2u) << "zeta = " << p.zeta;
+    EXPECT_NEAR(curve.folds[p.jump == "down" ? 0 : 1].omega, p.omega, 1e-9) << p.zeta;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4);
+  EXPECT_THROW(HertzFoldLocusInDamping(-0.01, 0.002, 0.008), std::invalid_argument);
+}
+
 TEST(ContactLossBoundary, EveryPointGrazesByADirectShootingSolve) {
   const double zeta = 0.005;
   std::vector<double> sigma_star, omega_star;

@@ -100,6 +100,13 @@ double ForcedMultipleScales::CuspSigma(double zeta) {
   return 2.0 * std::sqrt(8.0 * zeta * zeta * zeta / (3.0 * std::sqrt(3.0) * std::abs(kKappa)));
 }
 
+double ForcedMultipleScales::CuspZeta(double sigma) {
+  // sigma^2 / 4 = 8 zeta^3 / (3 sqrt(3) |kappa|).
+  return std::cbrt(sigma * sigma * 3.0 * std::sqrt(3.0) * std::abs(kKappa) / 32.0);
+}
+
+double ForcedMultipleScales::CuspOmega(double zeta) { return 1.0 - std::sqrt(3.0) * zeta; }
+
 std::vector<MultipleScalesFold> ForcedMultipleScales::Folds() const {
   // Folds are the detunings D where the cubic in s has a double root: its discriminant,
   // divided by kappa^2, is the quartic below (docs/theory.md).

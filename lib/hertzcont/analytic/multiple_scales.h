@@ -60,6 +60,10 @@ class ForcedMultipleScales {
   /// Forcing at which the two folds are born (the cusp) for this zeta:
   /// sigma_cusp = 2 sqrt(8 zeta^3 / (3 sqrt 3 |kappa|)).
   static double CuspSigma(double zeta);
+  /// Its inverse: the largest damping with two folds at forcing sigma.
+  static double CuspZeta(double sigma);
+  /// Frequency of the cusp: 1 - sqrt(3) zeta (docs/theory.md §10).
+  static double CuspOmega(double zeta);
   /// Residual of the relation, for checks: a^2 [zeta^2 + (omega - 1 - kappa a^2)^2] - sigma^2/4.
   double Residual(double omega, double amplitude) const;
 

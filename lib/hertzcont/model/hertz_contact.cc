@@ -6,11 +6,14 @@
 
 namespace hertzcont {
 
-HertzContact::HertzContact(double zeta) : zeta_(zeta) {
+HertzContact::HertzContact(double zeta) : zeta_(zeta) { set_zeta(zeta); }
+
+void HertzContact::set_zeta(double zeta) {
   std::string why;
   RequireArgument(CheckField(std::isfinite(zeta) && zeta >= 0.0, "zeta", zeta,
                              "be finite and >= 0", &why),
                   why);
+  zeta_ = zeta;
 }
 
 double HertzContact::ElasticForce(double eta) {

@@ -15,6 +15,9 @@ class HertzContact final : public Oscillator {
   explicit HertzContact(double zeta);
 
   double zeta() const { return zeta_; }
+  /// Changes zeta (>= 0; throws std::invalid_argument otherwise), for families in the damping:
+  /// the solvers hold the model by reference. The force is affine in zeta.
+  void set_zeta(double zeta);
 
   int num_dofs() const override { return 1; }
   Matrix MassMatrix() const override { return Matrix::Identity(1, 1); }

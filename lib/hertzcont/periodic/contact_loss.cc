@@ -47,6 +47,52 @@ namespace {
 // One orbit discretisation of the Hertz contact by the chosen method, its load's amplitude
 // `sigma`: a one-parameter problem in omega at that forcing. The two-parameter systems call
 // EvaluateAt with the forcing scale; built with sigma = 1, that scale is sigma itself.
+// Harmonic balance in (omega, zeta) at a fixed forcing, for the fold locus in the damping. The
+// Hertz force is affine in zeta (2 zeta eta' in contact, nothing in flight), so the residual's
+// zeta-derivative is R(zeta = 1) - R(zeta = 0), exactly. It sets the shared model's zeta.
+class DampingFamily final : public TwoParameterPeriodic {
+ public:
+  /// scale: the forcing scale passed to the HB (1 when its load carries sigma).
+  DampingFamily(HertzContact& model, HarmonicBalance& hb, double scale)
+      : model_(model), hb_(hb), sigma_(scale) {}
+  int num_unknowns() const override { return hb_.num_unknowns(); }
+  bool EvaluateAt(const Vector& u, double omega, double zeta, Vector* residual,
+                  Matrix* jacobian_u, Matrix* jacobian_p) const override {
+    if (!(zeta >= 0.0) || !std::isfinite(zeta)) return false;
+    Matrix p;
+    model_.set_zeta(zeta);
+    if (!hb_.EvaluateAt(u, omega, sigma_, residual, jacobian_u, jacobian_p ? &p : nullptr)) {
+      return false;
+    }
+    if (jacobian_p != nullptr) {
+      Vector with, without;
+      model_.set_zeta(1.0);
+      const bool ok = hb_.EvaluateAt(u, omega, sigma_, &with, nullptr, nullptr);
+      model_.set_zeta(0.0);
+      const bool ok0 = hb_.EvaluateAt(u, omega, sigma_, &without, nullptr, nullptr);
+      model_.set_zeta(zeta);
+      if (!ok || !ok0) return false;
+      jacobian_p->resize(u.size(), 2);
+      jacobian_p->col(0) = p.col(0);
+      jacobian_p->col(1) = with - without;
+    }
+    return true;
+  }
+  bool LeastGapAt(const Vector& u, double omega, double /*zeta*/, double* gap, Vector* gradient_u,
+                  Vector* gradient_p) const override {
+    return hb_.LeastGapAt(u, omega, sigma_, gap, gradient_u, gradient_p);
+  }
+  bool AdaptOrbit(const Vector& u, AdaptPurpose purpose) override {
+    return hb_.AdaptOrbit(u, purpose);
+  }
+  Vector RemapOrbit(const Vector& v) const override { return hb_.RemapOrbit(v); }
+
+ private:
+  HertzContact& model_;
+  HarmonicBalance& hb_;
+  double sigma_;
+};
+
 class HertzOrbits {
  public:
   HertzOrbits(double zeta, const TwoParameterOptions& options, double sigma)
@@ -68,6 +114,14 @@ class HertzOrbits {
   TwoParameterPeriodic& orbit() {
     return hb_ ? static_cast<TwoParameterPeriodic&>(*hb_) : *shooting_;
   }
+  // The family in (omega, zeta) at this object's sigma (harmonic balance only): the load
+  // carries sigma, so the forcing scale stays 1.
+  TwoParameterPeriodic& orbit_in_zeta() {
+    RequireArgument(hb_ != nullptr, "the fold locus in zeta needs harmonic balance");
+    if (!damping_) damping_ = std::make_unique<DampingFamily>(model_, *hb_, 1.0);
+    return *damping_;
+  }
+  void set_zeta(double zeta) { model_.set_zeta(zeta); }
   // A starting orbit: the linear response at (omega, sigma).
   Vector Guess(double omega, double sigma) const {
     const HarmonicBalance linear(model_, HertzContact::Load(sigma, omega));
@@ -98,6 +152,7 @@ class HertzOrbits {
   double unit_;  // the load's amplitude: the forcing scale is sigma / unit_
   std::unique_ptr<HarmonicBalance> hb_;
   std::unique_ptr<Shooting> shooting_;
+  std::unique_ptr<DampingFamily> damping_;
 };
 
 void Accumulate(const ContinuationSummary& run, ContinuationSummary* total) {
@@ -144,12 +199,22 @@ class StopAtContactLoss final : public ContinuationObserver {
   }
 };
 
-LocusPoint MakeLocusPoint(HertzOrbits& orbits, const BranchPoint& p, const std::string& jump) {
+// What a two-parameter branch's lambda is: sigma (zeta fixed) or zeta (sigma fixed).
+struct LocusParameter {
+  bool is_zeta{};
+  double fixed{};  // the other parameter
+  const char* name() const { return is_zeta ? "zeta" : "sigma"; }
+};
+
+LocusPoint MakeLocusPoint(HertzOrbits& orbits, const BranchPoint& p, const std::string& jump,
+                          const LocusParameter& parameter) {
   const Vector u = p.u.head(p.u.size() - 1);
   LocusPoint point;
-  point.sigma = p.lambda;
+  point.sigma = parameter.is_zeta ? parameter.fixed : p.lambda;
+  point.zeta = parameter.is_zeta ? p.lambda : parameter.fixed;
   point.omega = p.u[p.u.size() - 1];
   point.jump = jump;
+  if (parameter.is_zeta) orbits.set_zeta(point.zeta);
   const OrbitSummary s = orbits.Summarize(u, point.omega, point.sigma);
   point.eta_min = s.eta_min;
   point.eta_max = s.eta_max;
@@ -191,46 +256,51 @@ ContinuationOptions TwoParameterSettings(const TwoParameterOptions& options, dou
 
 }  // namespace
 
-FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
-                         const TwoParameterOptions& options) {
-  std::string why;
-  RequireArgument(CheckField(std::isfinite(zeta) && zeta > 0.0, "zeta", zeta, "be > 0", &why), why);
-  RequireArgument(CheckField(std::isfinite(sigma_min) && sigma_min > 0.0, "sigma_min", sigma_min,
-                             "be > 0", &why), why);
-  RequireArgument(CheckField(std::isfinite(sigma_max) && sigma_max > sigma_min, "sigma_max",
-                             sigma_max, "be > sigma_min", &why), why);
-  RequireValid(options, "TwoParameterOptions");
-  FoldLocus locus;
-  locus.zeta = zeta;
+namespace {
 
-  // A forcing with two folds: just above the multiple-scales cusp if the window allows, else
-  // the top of the window.
-  const double cusp_estimate = ForcedMultipleScales::CuspSigma(zeta);
-  std::vector<double> starts = {std::clamp(1.5 * cusp_estimate, sigma_min, sigma_max), sigma_max};
+// The fold locus in lambda = sigma (parameter.fixed = zeta) or lambda = zeta (fixed = sigma),
+// for lambda in [lo, hi].
+FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
+                         const TwoParameterOptions& options) {
+  FoldLocus locus;
+  locus.parameter = parameter.name();
+  // The zeta and sigma of an orbit family at lambda.
+  const auto zeta_at = [&](double lambda) { return parameter.is_zeta ? lambda : parameter.fixed; };
+  const auto sigma_at = [&](double lambda) { return parameter.is_zeta ? parameter.fixed : lambda; };
+  locus.zeta = parameter.is_zeta ? 0.0 : parameter.fixed;
+  locus.sigma = parameter.is_zeta ? parameter.fixed : 0.0;
+
+  // A start with two folds: 1.5 times the multiple-scales cusp forcing if the window allows
+  // (for a locus in zeta, the damping whose cusp forcing is sigma / 1.5), else the end of the
+  // window with the most hysteresis (the largest forcing, the smallest damping).
+  const double first = parameter.is_zeta ? ForcedMultipleScales::CuspZeta(parameter.fixed / 1.5)
+                                         : 1.5 * ForcedMultipleScales::CuspSigma(parameter.fixed);
+  const std::vector<double> starts = {std::clamp(first, lo, hi), parameter.is_zeta ? lo : hi};
   Branch curve;
-  double sigma0 = 0.0;
-  for (double s : starts) {
-    HertzOrbits trial(zeta, options, s);
+  double lambda0 = NAN;
+  for (double l : starts) {
+    HertzOrbits trial(zeta_at(l), options, sigma_at(l));
     ContinuationOptions c = options.continuation;
     c.lambda_min = options.omega_min;
     c.lambda_max = options.omega_max;
     c.direction = +1;
     c.stop_after_folds = 2;
-    curve = Continue(trial.problem(), trial.Guess(options.omega_min, s), options.omega_min, c);
+    curve = Continue(trial.problem(), trial.Guess(options.omega_min, sigma_at(l)), options.omega_min, c);
     Accumulate(curve.summary, &locus.summary);
     const auto folds = std::count_if(curve.events.begin(), curve.events.end(),
                                      [](const Event& e) { return e.type == EventType::kFold; });
     if (folds == 2) {
-      sigma0 = s;
+      lambda0 = l;
       break;
     }
   }
-  if (sigma0 == 0.0) {
+  if (std::isnan(lambda0)) {
     if (locus.summary.ok()) {
       // Not a failure: the curves were traced and have fewer than two folds.
       locus.note = "no two folds in omega in [" + FormatValue(options.omega_min) + ", " +
-                   FormatValue(options.omega_max) + "] at sigma = " + FormatValue(starts[0]) +
-                   " or " + FormatValue(sigma_max) + ": the window lies below the cusp";
+                   FormatValue(options.omega_max) + "] at " + parameter.name() + " = " +
+                   FormatValue(starts[0]) + " or " + FormatValue(starts[1]) +
+                   ": the window lies beyond the cusp";
     }
     return locus;
   }
@@ -238,42 +308,45 @@ FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
   for (const Event& e : curve.events) {
     if (e.type == EventType::kFold) folds.push_back(&e);
   }
-  HertzOrbits labels(zeta, options, sigma0);
+  HertzOrbits labels(zeta_at(lambda0), options, sigma_at(lambda0));
   const auto amplitude = [&](const Event& e) {
-    const OrbitSummary s = labels.Summarize(e.point.u, e.point.lambda, sigma0);
+    const OrbitSummary s = labels.Summarize(e.point.u, e.point.lambda, sigma_at(lambda0));
     return s.eta_max - s.eta_min;
   };
   // Softening: the fold with the larger amplitude is the jump down (SPEC.md).
   const bool first_is_down = amplitude(*folds[0]) > amplitude(*folds[1]);
+  // The cusp is the locus' smallest forcing, or its largest damping.
+  const int toward_cusp = parameter.is_zeta ? +1 : -1;
 
-  std::vector<std::vector<LocusPoint>> pieces;  // down above, down below, up below, up above
+  std::vector<std::vector<LocusPoint>> pieces;
   std::vector<LocusPoint> cusps;
   for (int f = 0; f < 2; ++f) {
     const Event& fold = *folds[static_cast<size_t>(f)];
     const std::string jump = (f == 0) == first_is_down ? "down" : "up";
-    std::vector<LocusPoint> above, below;
-    for (const int direction : {+1, -1}) {
-      // Unit amplitude: the two-parameter systems' forcing scale is sigma itself.
-      HertzOrbits orbits(zeta, options, 1.0);
+    std::vector<LocusPoint> away, toward;
+    for (const int direction : {-toward_cusp, toward_cusp}) {
+      // In sigma: unit amplitude, so that the systems' forcing scale is sigma itself.
+      HertzOrbits orbits(zeta_at(lambda0), options, parameter.is_zeta ? parameter.fixed : 1.0);
       orbits.Fit(fold.point.u);
+      TwoParameterPeriodic& family = parameter.is_zeta ? orbits.orbit_in_zeta() : orbits.orbit();
       const int n = static_cast<int>(fold.point.u.size());
       Vector z0(n + 1);
       z0 << fold.point.u, fold.point.lambda;
-      FoldSystem system(orbits.orbit(), fold.point.tangent.head(n), z0, sigma0);
-      ContinuationOptions c = TwoParameterSettings(options, sigma_min, sigma_max, direction, true);
-      if (direction < 0) c.stop_after_folds = 1;  // the cusp
+      FoldSystem system(family, fold.point.tangent.head(n), z0, lambda0);
+      ContinuationOptions c = TwoParameterSettings(options, lo, hi, direction, true);
+      if (direction == toward_cusp) c.stop_after_folds = 1;
       // Harmonic balance of the switched force converges too slowly in H to follow a fold
       // into contact loss: its locus ends where the fold orbit grazes (shooting goes on).
       const bool hb = options.method == PeriodicMethod::kHarmonicBalance;
       OmegaWindow window(options.omega_min, options.omega_max, hb);
-      Branch run = Continue(system, z0, sigma0, c, &window);
+      Branch run = Continue(system, z0, lambda0, c, &window);
       // Nor does the corrector always get that far: a failure on the way into contact loss
       // (the last accepted orbit within 0.05 of grazing) ends the locus there, with a note.
       const bool near_grazing = !run.points.empty() && run.points.back().monitors.size() > 0 &&
                                 run.points.back().monitors[0] < 0.05;
       if (hb && !run.summary.ok() && near_grazing) {
         locus.note = "harmonic balance does not follow the " + jump +
-                     " fold into contact loss beyond sigma = " +
+                     " fold into contact loss beyond " + parameter.name() + " = " +
                      FormatValue(run.points.back().lambda) + " (use shooting)";
         run.summary.termination = ContinuationTermination::kMaxPoints;
       }
@@ -281,7 +354,7 @@ FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
       for (const Event& e : run.events) {
         if (e.type != EventType::kGrazing) continue;
         if (e.located) {
-          locus.grazing.push_back(MakeLocusPoint(orbits, e.point, jump));
+          locus.grazing.push_back(MakeLocusPoint(orbits, e.point, jump, parameter));
           continue;
         }
         // The period map is only continuous (not differentiable) where an orbit starts to
@@ -292,42 +365,67 @@ FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
                                  ? run.points[static_cast<size_t>(e.after_point) + 1].lambda
                                  : a.lambda;
         if (!locus.note.empty()) locus.note += "; ";
-        locus.note += "the " + jump + " fold's orbit starts to lose contact between sigma = " +
-                      FormatValue(std::min(a.lambda, other)) + " and " +
-                      FormatValue(std::max(a.lambda, other)) + " (not located)";
+        locus.note += "the " + jump + " fold's orbit starts to lose contact between " +
+                      parameter.name() + " = " + FormatValue(std::min(a.lambda, other)) +
+                      " and " + FormatValue(std::max(a.lambda, other)) + " (not located)";
       }
       const Event* cusp = nullptr;
-      const std::vector<BranchPoint> points = RunPoints(run, direction < 0, &cusp);
-      std::vector<LocusPoint>& side = direction > 0 ? above : below;
-      for (const BranchPoint& p : points) side.push_back(MakeLocusPoint(orbits, p, jump));
-      if (direction < 0 && cusp != nullptr) {
-        LocusPoint point = MakeLocusPoint(orbits, cusp->point, "");
-        cusps.push_back(point);
+      const std::vector<BranchPoint> points = RunPoints(run, direction == toward_cusp, &cusp);
+      std::vector<LocusPoint>& side = direction == toward_cusp ? toward : away;
+      for (const BranchPoint& p : points) side.push_back(MakeLocusPoint(orbits, p, jump, parameter));
+      if (direction == toward_cusp && cusp != nullptr) {
+        cusps.push_back(MakeLocusPoint(orbits, cusp->point, "", parameter));
         side.pop_back();  // the cusp belongs to neither branch
       }
     }
-    // Each branch is listed from its top down to the cusp (down) or from the cusp up (up).
-    std::vector<LocusPoint> branch(above.rbegin(), above.rend());
-    branch.insert(branch.end(), below.begin() + (below.empty() ? 0 : 1), below.end());
+    // Each branch is listed from its far end to the cusp (down) or from the cusp on (up).
+    std::vector<LocusPoint> branch(away.rbegin(), away.rend());
+    branch.insert(branch.end(), toward.begin() + (toward.empty() ? 0 : 1), toward.end());
     if (jump == "up") std::reverse(branch.begin(), branch.end());
     pieces.push_back(branch);
   }
-  if (first_is_down) {
-    locus.points = pieces[0];
-    if (!cusps.empty()) locus.points.push_back(cusps.front());
-    locus.points.insert(locus.points.end(), pieces[1].begin(), pieces[1].end());
-  } else {
-    locus.points = pieces[1];
-    if (!cusps.empty()) locus.points.push_back(cusps.front());
-    locus.points.insert(locus.points.end(), pieces[0].begin(), pieces[0].end());
-  }
+  const std::vector<LocusPoint>& down = first_is_down ? pieces[0] : pieces[1];
+  const std::vector<LocusPoint>& up = first_is_down ? pieces[1] : pieces[0];
+  locus.points = down;
+  if (!cusps.empty()) locus.points.push_back(cusps.front());
+  locus.points.insert(locus.points.end(), up.begin(), up.end());
   if (!cusps.empty()) {
     locus.has_cusp = true;
     locus.cusp = cusps.front();
-    locus.cusp.jump = "";
     if (cusps.size() == 2) locus.cusp_mismatch = std::abs(cusps[0].omega - cusps[1].omega);
   }
   return locus;
+}
+
+}  // namespace
+
+namespace {
+
+// A positive fixed parameter and a range lo < hi of positive values, by name.
+void RequireLocusInput(const char* fixed_name, double fixed, const std::string& range_name,
+                       double lo, double hi, const TwoParameterOptions& options) {
+  std::string why;
+  RequireArgument(CheckField(std::isfinite(fixed) && fixed > 0.0, fixed_name, fixed, "be > 0", &why), why);
+  RequireArgument(CheckField(std::isfinite(lo) && lo > 0.0, range_name + "_min", lo, "be > 0", &why), why);
+  RequireArgument(CheckField(std::isfinite(hi) && hi > lo, range_name + "_max", hi,
+                             "be > " + range_name + "_min", &why), why);
+  RequireValid(options, "TwoParameterOptions");
+}
+
+}  // namespace
+
+FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
+                         const TwoParameterOptions& options) {
+  RequireLocusInput("zeta", zeta, "sigma", sigma_min, sigma_max, options);
+  return TraceFoldLocus({false, zeta}, sigma_min, sigma_max, options);
+}
+
+FoldLocus HertzFoldLocusInDamping(double sigma, double zeta_min, double zeta_max,
+                                  const TwoParameterOptions& options) {
+  RequireLocusInput("sigma", sigma, "zeta", zeta_min, zeta_max, options);
+  RequireArgument(options.method == PeriodicMethod::kHarmonicBalance,
+                  "the fold locus in zeta is computed by harmonic balance only");
+  return TraceFoldLocus({true, sigma}, zeta_min, zeta_max, options);
 }
 
 namespace {
@@ -423,12 +521,12 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
       if (last_omega < options.omega_min || last_omega > options.omega_max) points.pop_back();
     }
     std::vector<LocusPoint> side;
-    for (const BranchPoint& p : points) side.push_back(MakeLocusPoint(orbits, p, ""));
+    for (const BranchPoint& p : points) side.push_back(MakeLocusPoint(orbits, p, "", {false, zeta}));
     sides.push_back(side);
     for (const Event& e : run.events) {
       if (e.type != EventType::kFold) continue;
       if (!whole_curve && &e != first) continue;
-      LocusPoint extremum = MakeLocusPoint(orbits, e.point, "");
+      LocusPoint extremum = MakeLocusPoint(orbits, e.point, "", {false, zeta});
       // A minimum when the neighbouring point lies higher.
       const double neighbour = run.points[static_cast<size_t>(e.after_point)].lambda;
       extremum.jump = neighbour > e.point.lambda ? "minimum" : "maximum";

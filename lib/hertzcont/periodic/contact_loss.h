@@ -39,6 +39,7 @@ struct TwoParameterOptions {
 /// One point of a two-parameter curve, with its orbit.
 struct LocusPoint {
   double sigma{};
+  double zeta{};
   double omega{};
   std::string jump;  ///< fold locus: "down" or "up" (SPEC.md); empty on the boundary
   double eta_min{}, eta_max{};
@@ -46,8 +47,10 @@ struct LocusPoint {
 };
 
 struct FoldLocus {
-  double zeta{};
-  /// From sigma_max down the jump-down branch, through the cusp, up the jump-up branch.
+  std::string parameter;  ///< "sigma" (the locus in forcing) or "zeta" (in damping)
+  double zeta{};          ///< fixed damping of a locus in sigma (0 otherwise)
+  double sigma{};         ///< fixed forcing of a locus in zeta (0 otherwise)
+  /// Along the jump-down branch to the cusp, then along the jump-up branch from it.
   std::vector<LocusPoint> points;
   bool has_cusp{};
   LocusPoint cusp;         ///< where the two folds meet (if has_cusp)
@@ -64,6 +67,12 @@ struct FoldLocus {
 /// std::invalid_argument on bad input; a window without folds gives no points and a note.
 FoldLocus HertzFoldLocus(double zeta, double sigma_min, double sigma_max,
                          const TwoParameterOptions& options = {});
+
+/// The same locus in (omega, zeta) at a fixed forcing sigma, for zeta in [zeta_min, zeta_max]:
+/// the cusp is the largest damping with hysteresis. Harmonic balance only (the damping
+/// derivative is exact there because the Hertz force is affine in zeta).
+FoldLocus HertzFoldLocusInDamping(double sigma, double zeta_min, double zeta_max,
+                                  const TwoParameterOptions& options = {});
 
 struct ContactLossBoundary {
   double zeta{};
