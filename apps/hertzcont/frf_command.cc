@@ -312,11 +312,14 @@ class JumpsCommand final : public ResponseCommandBase {
     PhysicalRig rig;
     RigScales scales;
     Resolve(&sigma, &zeta, &rig, &scales);
-    // Start well below the resonance, where the steady state is unique, and stop at the
-    // second fold.
-    FrequencyResponseOptions options = Options(0.6, 1.5);
+    // Start well above the resonance, where the steady state is unique, and come down to the
+    // second fold: the primary resonance's two folds are met first wherever it leans, even
+    // far to the left when the contact bounces (from below, superharmonic resonances near
+    // omega = 1/2 would add folds of their own).
+    FrequencyResponseOptions options = Options(0.2, 1.5);
     options.stability = false;
     options.stop_after_two_folds = true;
+    options.from_above = true;
     Progress progress(StderrIsTerminal() && !json_);
     const FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
     if (!r.ok()) throw NotConverged(r.summary.BriefReport());

@@ -160,5 +160,23 @@ TEST(FrequencyResponse, ReportsGrazingWhenTheResonanceLosesContact) {
   EXPECT_NEAR(g.orbit.eta_min, -1.5, 1e-8);
 }
 
+TEST(FrequencyResponse, FromAboveMeetsTheSameTwoFoldsFirst) {
+  // Traced down from omega_max, the first two folds are the same as traced up (AUTO-07p's
+  // values, data/reference/public_checks.json), although the branch runs the other way.
+  FrequencyResponseOptions options;
+  options.stability = false;
+  options.stop_after_two_folds = true;
+  options.from_above = true;
+  options.omega_min = 0.2;
+  options.omega_max = 1.5;
+  const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
+  ASSERT_TRUE(r.ok()) << r.summary.BriefReport();
+  ASSERT_EQ(r.folds.size(), 2u);
+  EXPECT_NEAR(r.folds[0].omega, 0.956378235770, 1e-11);
+  EXPECT_NEAR(r.folds[1].omega, 0.983393310361, 1e-11);
+  EXPECT_EQ(r.folds[0].jump, "down");
+  EXPECT_GT(r.points.front().omega, r.points.back().omega);
+}
+
 }  // namespace
 }  // namespace hertzcont

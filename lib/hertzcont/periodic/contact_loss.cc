@@ -335,10 +335,13 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
       FoldSystem system(family, fold.point.tangent.head(n), z0, lambda0);
       ContinuationOptions c = TwoParameterSettings(options, lo, hi, direction, true);
       if (direction == toward_cusp) c.stop_after_folds = 1;
-      // Harmonic balance of the switched force converges too slowly in H to follow a fold
-      // into contact loss: its locus ends where the fold orbit grazes (shooting goes on).
+      // The locus ends where the fold orbit starts to lose contact. Harmonic balance of the
+      // switched force converges too slowly in H to go on; shooting could, but beyond grazing
+      // the condition det(monodromy - I) = 0 is met at branch points as well as at folds, and
+      // a CVODE stepped-sine scan at sigma = 0.018, zeta = 0.005 jumps at omega = 0.785 where
+      // shooting's "fold locus" says 0.69: that part is not validated, so it is not traced.
       const bool hb = options.method == PeriodicMethod::kHarmonicBalance;
-      OmegaWindow window(options.omega_min, options.omega_max, hb);
+      OmegaWindow window(options.omega_min, options.omega_max, /*stop_at_contact_loss=*/true);
       Branch run = Continue(system, z0, lambda0, c, &window);
       // Nor does the corrector always get that far: a failure on the way into contact loss
       // (the last accepted orbit within 0.05 of grazing) ends the locus there, with a note.
@@ -370,7 +373,11 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
                       " and " + FormatValue(std::max(a.lambda, other)) + " (not located)";
       }
       const Event* cusp = nullptr;
-      const std::vector<BranchPoint> points = RunPoints(run, direction == toward_cusp, &cusp);
+      std::vector<BranchPoint> points = RunPoints(run, direction == toward_cusp, &cusp);
+      // The point that stopped the run lies beyond contact loss: not part of the locus.
+      if (!points.empty() && points.back().monitors.size() > 0 && points.back().monitors[0] < 0.0) {
+        points.pop_back();
+      }
       std::vector<LocusPoint>& side = direction == toward_cusp ? toward : away;
       for (const BranchPoint& p : points) side.push_back(MakeLocusPoint(orbits, p, jump, parameter));
       if (direction == toward_cusp && cusp != nullptr) {

@@ -138,7 +138,8 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
   ContinuationOptions continuation = options.continuation;
   continuation.lambda_min = options.omega_min;
   continuation.lambda_max = options.omega_max;
-  continuation.direction = +1;
+  continuation.direction = options.from_above ? -1 : +1;
+  const double omega_start = options.from_above ? options.omega_max : options.omega_min;
   if (options.stop_after_two_folds) continuation.stop_after_folds = 2;
   FrequencyResponse response;
   response.sigma = sigma;
@@ -150,10 +151,10 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
     Shooting problem(model, HertzContact::Load(sigma, 0.0), shooting_options);
     // Start from the linear response's state at phase zero, below resonance.
     const HarmonicBalance linear(model, HertzContact::Load(sigma, 0.0));
-    const Vector guess = linear.LinearGuess(Vector::Zero(1), options.omega_min);
+    const Vector guess = linear.LinearGuess(Vector::Zero(1), omega_start);
     Vector u0(2);
-    u0 << linear.SeriesValue(guess, 0, 0.0), options.omega_min * linear.SeriesValue(guess, 0, 0.0, 1);
-    const Branch branch = Continue(problem, u0, options.omega_min, continuation, observer);
+    u0 << linear.SeriesValue(guess, 0, 0.0), omega_start * linear.SeriesValue(guess, 0, 0.0, 1);
+    const Branch branch = Continue(problem, u0, omega_start, continuation, observer);
     response.summary = branch.summary;
     const auto summarize = [&](const BranchPoint& p) {
       return SummaryOf(model, problem.Analyse(p.u, p.lambda));
@@ -170,8 +171,8 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
   HarmonicBalanceOptions hb_options = options.harmonic_balance;
   if (!options.stability) hb_options.hill_harmonics = 0;
   HarmonicBalance problem(model, HertzContact::Load(sigma, 0.0), hb_options);
-  const Branch branch = Continue(problem, problem.LinearGuess(Vector::Zero(1), options.omega_min),
-                                 options.omega_min, continuation, observer);
+  const Branch branch = Continue(problem, problem.LinearGuess(Vector::Zero(1), omega_start),
+                                 omega_start, continuation, observer);
   response.summary = branch.summary;
   const int stability_monitor = problem.num_monitors() - 1;
   const bool has_stability = hb_options.hill_harmonics > 0;

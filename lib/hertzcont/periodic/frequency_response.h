@@ -27,8 +27,12 @@ struct FrequencyResponseOptions {
   /// Continuation settings; lambda_min/lambda_max are taken from omega_min/omega_max.
   ContinuationOptions continuation{};
   bool stability{true};    ///< Hill's method at every point (hill_harmonics > 0)
-  /// Stop once two folds are located (the jumps query), instead of running to omega_max.
+  /// Stop once two folds are located (the jumps query), instead of running to the end.
   bool stop_after_two_folds{false};
+  /// Trace from omega_max down instead of from omega_min up. From above, the first two folds
+  /// are the primary resonance's wherever it leans (far left when the contact bounces), while
+  /// from below the superharmonic resonances near omega = 1/2, 1/3, ... add folds of their own.
+  bool from_above{false};
 
   bool IsValid(std::string* why) const;
 };
