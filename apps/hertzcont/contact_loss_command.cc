@@ -27,7 +27,10 @@ class ContactLossCommand final : public Command {
     sub->add_option("--zeta-min", zeta_min_, "sigma_star over damping ratios from...");
     sub->add_option("--zeta-max", zeta_max_, "...to (with --zeta-steps values)");
     sub->add_option("--zeta-steps", zeta_steps_, "damping ratios in the map")->capture_default_str();
-    sub->add_option("--threads", threads_, "threads for the map (default: all cores)");
+    sub->add_option("--radius-min", radius_min_, "sigma_star over sphere radii from... (m; the rig's damping law)");
+    sub->add_option("--radius-max", radius_max_, "...to (with --radius-steps values)");
+    sub->add_option("--radius-steps", radius_steps_, "radii in the map")->capture_default_str();
+    sub->add_option("--threads", threads_, "threads for the maps (default: all cores)");
     sub->add_option("--plot", plot_, "draw the (omega, sigma) plane into FILE.png or FILE.svg");
     rig_.Register(sub);
     sub->add_flag("--json", json_, "one JSON document on stdout");
@@ -46,6 +49,7 @@ class ContactLossCommand final : public Command {
     options.omega_min = omega_min_;
     options.omega_max = omega_max_;
     options.sigma_max = sigma_max_;
+    if (radius_min_ || radius_max_) return RunRadiusMap(options);
     if (zeta_min_ || zeta_max_) return RunMap(options, scales);
 
     const double zeta = zeta_.value_or(scales.zeta);
@@ -129,8 +133,7 @@ class ContactLossCommand final : public Command {
     RequireOption(std::isfinite(*zeta_max_) && *zeta_max_ > *zeta_min_, "--zeta-max", *zeta_max_,
                   "be > --zeta-min = " + Num(*zeta_min_, 17));
     RequireOption(zeta_steps_ >= 2 && zeta_steps_ <= 100000, "--zeta-steps", zeta_steps_, "lie in [2, 100000]");
-    const int threads = threads_.value_or(std::max(1u, std::thread::hardware_concurrency()));
-    RequireOption(threads >= 1 && threads <= 1024, "--threads", threads, "lie in [1, 1024]");
+    const int threads = Threads();
     std::vector<double> zetas;
     for (int i = 0; i < zeta_steps_; ++i) {
       zetas.push_back(*zeta_min_ + (*zeta_max_ - *zeta_min_) * i / (zeta_steps_ - 1));
@@ -163,7 +166,71 @@ class ContactLossCommand final : public Command {
     return kExitOk;
   }
 
-  std::optional<double> zeta_, zeta_min_, zeta_max_;
+  int Threads() const {
+    const int threads = threads_.value_or(std::max(1u, std::thread::hardware_concurrency()));
+    RequireOption(threads >= 1 && threads <= 1024, "--threads", threads, "lie in [1, 1024]");
+    return threads;
+  }
+
+  // sigma_star over sphere radii: each radius is its own rig (f_N, zeta and z0 change with R;
+  // Fs = M g does not), so the threshold comes out in N and Hz per radius.
+  int RunRadiusMap(const TwoParameterOptions& options) {
+    if (!radius_min_ || !radius_max_) {
+      throw std::invalid_argument("--radius-min and --radius-max go together (the sigma_star map)");
+    }
+    if (zeta_ || zeta_min_ || zeta_max_) {
+      throw std::invalid_argument("--zeta/--zeta-min/--zeta-max cannot be combined with a radius range: zeta follows the rig");
+    }
+    if (plot_) throw std::invalid_argument("--plot draws one boundary: give one rig, not a range");
+    RequireOption(std::isfinite(*radius_min_) && *radius_min_ > 0.0, "--radius-min", *radius_min_, "be > 0");
+    RequireOption(std::isfinite(*radius_max_) && *radius_max_ > *radius_min_, "--radius-max", *radius_max_,
+                  "be > --radius-min = " + Num(*radius_min_, 17));
+    RequireOption(radius_steps_ >= 2 && radius_steps_ <= 100000, "--radius-steps", radius_steps_, "lie in [2, 100000]");
+    std::vector<double> radii, zetas;
+    std::vector<RigScales> rigs;
+    for (int i = 0; i < radius_steps_; ++i) {
+      RigArguments arguments = rig_;
+      arguments.radius = *radius_min_ + (*radius_max_ - *radius_min_) * i / (radius_steps_ - 1);
+      radii.push_back(arguments.radius);
+      rigs.push_back(ReduceRig(arguments.ToRig()));
+      zetas.push_back(rigs.back().zeta);
+    }
+    const int threads = Threads();
+    const std::vector<ContactLossBoundary> map = HertzSigmaStarMap(zetas, options, threads);
+    for (const ContactLossBoundary& b : map) {
+      if (!b.ok()) throw NotConverged("zeta = " + Num(b.zeta, 17) + ": " + b.summary.BriefReport());
+    }
+    if (json_) {
+      nlohmann::json list = nlohmann::json::array();
+      for (size_t i = 0; i < map.size(); ++i) {
+        const RigScales& r = rigs[i];
+        list.push_back({{"radius", radii[i]},
+                        {"zeta", map[i].zeta},
+                        {"f_n", r.f_n},
+                        {"sigma_star", map[i].sigma_star},
+                        {"omega_star", map[i].omega_star},
+                        {"frequency_star_hz", r.FrequencyHz(map[i].omega_star)},
+                        {"forcing_star_n", map[i].sigma_star * r.static_load},
+                        {"forcing_star_rms_n", map[i].sigma_star * r.static_load / std::sqrt(2.0)}});
+      }
+      PrintJson({{"method", method_}, {"threads", threads}, {"map", list}});
+      return kExitOk;
+    }
+    std::cout << "sigma_star over the sphere radius (" << (method_ == "shooting" ? "shooting" : "harmonic balance")
+              << ", " << threads << " threads)\n";
+    std::vector<std::vector<std::string>> rows{{"R [mm]", "zeta", "f_N [Hz]", "sigma_star", "f* [Hz]", "Fe* [N]", "(Fe*)rms [N]"}};
+    for (size_t i = 0; i < map.size(); ++i) {
+      const RigScales& r = rigs[i];
+      rows.push_back({Num(radii[i] * 1e3, 6), Num(map[i].zeta, 8), Num(r.f_n, 8), Num(map[i].sigma_star, 10),
+                      Num(r.FrequencyHz(map[i].omega_star), 8), Num(map[i].sigma_star * r.static_load, 6),
+                      Num(map[i].sigma_star * r.static_load / std::sqrt(2.0), 6)});
+    }
+    PrintTable(rows);
+    return kExitOk;
+  }
+
+  std::optional<double> zeta_, zeta_min_, zeta_max_, radius_min_, radius_max_;
+  int radius_steps_{11};
   double omega_min_{0.7}, omega_max_{1.2};
   double sigma_max_{1.0};
   std::string method_{"hb"};

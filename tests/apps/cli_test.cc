@@ -96,6 +96,9 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"contact-loss --method collocation", "collocation"},
       {"contact-loss --plot plane.pdf", "plane.pdf"},
       {"contact-loss --zeta-min 0.01", "--zeta-max"},
+      {"contact-loss --radius-min 0.01", "--radius-max"},
+      {"contact-loss --radius-min 0.01 --radius-max 0.005", "--radius-max = 0.005"},
+      {"contact-loss --radius-min 0.005 --radius-max 0.01 --zeta 0.01", "--zeta"},
       {"contact-loss --zeta-min 0.01 --zeta-max 0.005", "--zeta-max = 0.005"},
       {"contact-loss --zeta-min 0.004 --zeta-max 0.005 --threads 0", "--threads = 0"},
       {"contact-loss --zeta-min 0.004 --zeta-max 0.005 --zeta-steps 1", "--zeta-steps = 1"},
@@ -246,6 +249,17 @@ TEST(Cli, ContactLossGivesSigmaStarTheBoundaryAndAPlot) {
   const auto map = nlohmann::json::parse(one.out)["map"];
   ASSERT_EQ(map.size(), 3u);
   EXPECT_LT(map[0]["sigma_star"].get<double>(), map[2]["sigma_star"].get<double>());
+  // Over radii, the middle one (9 mm) is the embedded rig: the same sigma_star as its own run.
+  const Result radii = RunCli("contact-loss --radius-min 0.006 --radius-max 0.012 --radius-steps 3 --json");
+  const Result rig = RunCli("contact-loss --omega-min 0.9 --omega-max 1.0 --json");
+  ASSERT_EQ(radii.status, 0) << radii.err;
+  ASSERT_EQ(rig.status, 0) << rig.err;
+  const auto by_radius = nlohmann::json::parse(radii.out)["map"];
+  ASSERT_EQ(by_radius.size(), 3u);
+  const auto embedded = nlohmann::json::parse(rig.out);
+  // Both are HB at the default truncation: sigma_star to ~1e-9 relative (bench_contact_loss).
+  EXPECT_NEAR(by_radius[1]["sigma_star"].get<double>(), embedded["sigma_star"].get<double>(), 1e-10);
+  EXPECT_NEAR(by_radius[1]["forcing_star_n"].get<double>(), embedded["forcing_star_n"].get<double>(), 1e-8);
 }
 
 TEST(Cli, FrfJsonCsvAndPlot) {
