@@ -37,6 +37,7 @@ nlohmann::json EventJson(const ResponseEvent& e, const RigScales& rig) {
   j["located"] = e.located;
   j["bracket"] = e.bracket;
   if (!e.jump.empty()) j["jump"] = e.jump;
+  if (!e.multipliers.empty()) j["multipliers"] = MultipliersJson(e.multipliers);
   return j;
 }
 
@@ -281,6 +282,12 @@ class FrfCommand final : public ResponseCommandBase {
                 << Num(scales.FrequencyHz(f.omega), 10) << " Hz), eta_min = " << Num(f.orbit.eta_min, 9)
                 << ", eta_max = " << Num(f.orbit.eta_max, 9) << ", ft_rms = " << Num(f.orbit.ft_rms, 9)
                 << " (" << Num(scales.Load(f.orbit.ft_rms), 6) << " N)\n";
+    }
+    for (const ResponseEvent& e : r.events) {
+      if (e.type != "period-doubling") continue;
+      std::cout << "period doubling (a multiplier through -1): omega = " << Num(e.omega, 12) << " ("
+                << Num(scales.FrequencyHz(e.omega), 10) << " Hz)"
+                << (e.located ? "" : " (not located to tolerance)") << "\n";
     }
     for (const ResponseEvent& g : r.grazing) {
       if (!g.located) {

@@ -10,6 +10,7 @@
 #include "hertzcont/fourier/harmonic_analyzer.h"
 #include "hertzcont/model/hertz_contact.h"
 #include "hertzcont/ode/steady_state.h"
+#include "hertzcont/ode/time_integrator.h"
 #include "hertzcont/periodic/frequency_response.h"
 #include "hertzcont/periodic/harmonic_balance.h"
 
@@ -220,6 +221,96 @@ TEST(Shooting, LocatesTheGrazingPointsOfAnImpactingCurve) {
     });
     EXPECT_NEAR(nearest->omega, s.grazing[g].omega, 1e-6);
   }
+}
+
+// The 1:2 subharmonic tongue of the period-1 orbit near omega = 2 (sigma = 0.6, zeta = 0.01,
+// no contact loss): the orbit's multiplier passes through -1 twice.
+FrequencyResponse TongueCurve(PeriodicMethod method) {
+  FrequencyResponseOptions options;
+  options.method = method;
+  options.omega_min = 1.6;
+  options.omega_max = 2.4;
+  // The tongue is ~0.055 wide: steps must not jump over it (both ends would look stable).
+  options.continuation.max_step = 0.02;
+  return HertzFrequencyResponse(0.6, 0.01, options);
+}
+
+std::vector<const ResponseEvent*> Doublings(const FrequencyResponse& r) {
+  std::vector<const ResponseEvent*> out;
+  for (const ResponseEvent& e : r.events) {
+    if (e.type == "period-doubling") out.push_back(&e);
+  }
+  return out;
+}
+
+TEST(PeriodDoubling, ShootingAndHillsMethodLocateTheSameTongue) {
+  const FrequencyResponse shooting = TongueCurve(PeriodicMethod::kShooting);
+  const FrequencyResponse hill = TongueCurve(PeriodicMethod::kHarmonicBalance);
+  ASSERT_TRUE(shooting.ok() && hill.ok());
+  const auto a = Doublings(shooting), b = Doublings(hill);
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_EQ(b.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    // Two independent stability computations (CVODE monodromy with det(M + I) as the test
+    // function; Hill's quadratic eigenproblem on the HB Jacobian): measured 1e-11 apart.
+    EXPECT_NEAR(a[i]->omega, b[i]->omega, 1e-8);
+    for (const ResponseEvent* e : {a[i], b[i]}) {
+      ASSERT_FALSE(e->multipliers.empty());
+      const std::complex<double> critical = e->multipliers.front();
+      EXPECT_NEAR(critical.real(), -1.0, 1e-8) << e->omega;
+      EXPECT_NEAR(critical.imag(), 0.0, 1e-8);
+      // Liouville: in contact throughout, mu1 mu2 = exp(-2 zeta T).
+      const double product = std::abs(e->multipliers[0] * e->multipliers[1]);
+      EXPECT_NEAR(product, std::exp(-2.0 * 0.01 * 2.0 * std::numbers::pi / e->omega), 1e-8);
+    }
+  }
+  EXPECT_NEAR(a[0]->omega, 1.968733484, 1e-8);  // the values measured, for the record
+  EXPECT_NEAR(a[1]->omega, 2.023187559, 1e-8);
+  // Inside the tongue the period-1 orbit is unstable, outside it is stable.
+  for (const ResponsePoint& p : shooting.points) {
+    const bool inside = p.omega > a[0]->omega + 1e-6 && p.omega < a[1]->omega - 1e-6;
+    const bool outside = p.omega < a[0]->omega - 1e-6 || p.omega > a[1]->omega + 1e-6;
+    if (inside) {
+      EXPECT_FALSE(p.stable) << p.omega;
+    }
+    if (outside) {
+      EXPECT_TRUE(p.stable) << p.omega;
+    }
+  }
+}
+
+TEST(PeriodDoubling, CvodeSettlesOnAPeriodTwoOrbitInsideTheTongue) {
+  // Just inside the tongue, a long CVODE run from near the unstable period-1 orbit ends on an
+  // orbit that repeats every two forcing periods and not every one.
+  const double sigma = 0.6, zeta = 0.01, omega = 1.99;
+  const HertzContact model(zeta);
+  const HarmonicLoad load = HertzContact::Load(sigma, omega);
+  Shooting period_one(model, HertzContact::Load(sigma, 0.0));
+  const HarmonicBalance linear(model, load);
+  const Vector c = linear.LinearGuess(Vector::Zero(1), omega);
+  Vector x(2);
+  x << linear.SeriesValue(c, 0, 0.0), omega * linear.SeriesValue(c, 0, 0.0, 1);
+  ASSERT_TRUE(SolveAtFixedLambda(period_one, omega, &x));
+  const auto multipliers = period_one.FloquetMultipliers(x, omega);
+  ASSERT_LT(multipliers.front().real(), -1.0);  // unstable through -1
+  const double period = 2.0 * std::numbers::pi / omega;
+  TimeIntegrator integrator(model, load);
+  integrator.Reset(0.0, Vector::Constant(1, x[0] + 1e-3), Vector::Constant(1, x[1]));
+  std::vector<Vector> strobe;
+  for (int k = 1; k <= 3000; ++k) {
+    ASSERT_NE(integrator.Advance(k * period), AdvanceStatus::kFailed);
+    if (k > 2996) {
+      Vector s(2);
+      s << integrator.state().q[0], integrator.state().v[0];
+      strobe.push_back(s);
+    }
+  }
+  const double two = (strobe[2] - strobe[0]).norm();
+  const double one = (strobe[1] - strobe[0]).norm();
+  std::printf("period-2 check: |x(k+2) - x(k)| = %.3e, |x(k+1) - x(k)| = %.3e, |x - x1| = %.3e\n",
+              two, one, (strobe[0] - x).norm());
+  EXPECT_LT(two, 1e-6);
+  EXPECT_GT(one, 1e-3);
 }
 
 }  // namespace

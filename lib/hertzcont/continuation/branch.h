@@ -16,7 +16,7 @@ struct BranchPoint {
   int newton_iterations{};
 };
 
-enum class EventType { kFold, kGrazing, kStabilityChange, kOther };
+enum class EventType { kFold, kGrazing, kStabilityChange, kPeriodDoubling, kOther };
 
 /// A special point found between two branch points.
 struct Event {

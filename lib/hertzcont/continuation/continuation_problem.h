@@ -8,7 +8,8 @@
 namespace hertzcont {
 
 /// Kind of a scalar test function whose sign changes mark events along a branch.
-enum class MonitorKind { kGrazing, kStability, kOther };
+/// kPeriodDoubling: a test function that changes sign where a Floquet multiplier crosses -1.
+enum class MonitorKind { kGrazing, kStability, kPeriodDoubling, kOther };
 
 /// What an adapted point is for: a branch point may be coarsened; an event point (a fold, a
 /// grazing orbit) is only ever refined, being located on its segment's discretisation.

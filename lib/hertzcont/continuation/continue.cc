@@ -238,6 +238,7 @@ EventType TypeOf(MonitorKind kind) {
   switch (kind) {
     case MonitorKind::kGrazing: return EventType::kGrazing;
     case MonitorKind::kStability: return EventType::kStabilityChange;
+    case MonitorKind::kPeriodDoubling: return EventType::kPeriodDoubling;
     case MonitorKind::kOther: return EventType::kOther;
   }
   return EventType::kOther;

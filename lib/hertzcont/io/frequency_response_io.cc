@@ -61,7 +61,7 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   const std::string title = options.title.empty() ? parameters : options.title;
   script << "set title \"" << title << "\"\n";
   // Stable and unstable runs become separate blocks (blank-line separated) of two data sets.
-  std::ostringstream stable, unstable, folds, grazing;
+  std::ostringstream stable, unstable, folds, grazing, doubling;
   bool any_stability = false;
   for (size_t i = 0; i < r.points.size(); ++i) {
     const ResponsePoint& p = r.points[i];
@@ -91,7 +91,13 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   script << "$stable << EOD\n" << stable.str() << "EOD\n";
   script << "$unstable << EOD\n" << unstable.str() << "\nEOD\n";
   script << "$folds << EOD\n" << folds.str() << "\nEOD\n";
+  for (const ResponseEvent& e : r.events) {
+    if (e.type == "period-doubling") {
+      doubling << Full(e.omega) << " " << Full(Quantity(e.orbit, options.quantity)) << "\n";
+    }
+  }
   script << "$grazing << EOD\n" << grazing.str() << "\nEOD\n";
+  script << "$doubling << EOD\n" << doubling.str() << "\nEOD\n";
   script << "plot $stable with lines lw 2 lc rgb '#1f4e99' title '"
          << (any_stability ? "stable" : "branch") << "'";
   if (!unstable.str().empty()) {
@@ -104,6 +110,10 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   if (!r.grazing.empty()) {
     script << ", $grazing using 1:2 with points pt 6 ps 2 lw 2 lc rgb '#e67e22' title "
               "'grazing (contact loss)'";
+  }
+  if (!doubling.str().empty()) {
+    script << ", $doubling using 1:2 with points pt 5 ps 1.5 lc rgb '#8e44ad' title "
+              "'period doubling'";
   }
   script << "\n";
   detail::RunGnuplot(script.str());

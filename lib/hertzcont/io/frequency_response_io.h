@@ -24,7 +24,7 @@ struct PlotOptions {
 };
 
 /// Renders the curve with gnuplot into path (.png or .svg): stable parts solid, unstable
-/// dashed, folds and grazing points marked. Throws std::invalid_argument for another extension
+/// dashed, folds, grazing and period-doubling points marked. Throws std::invalid_argument for another extension
 /// and std::runtime_error when gnuplot is missing or fails.
 void PlotFrequencyResponse(const FrequencyResponse& response, const PlotOptions& options,
                            const std::string& path);

@@ -38,10 +38,12 @@ std::string FrequencyResponse::BriefReport() const {
 
 namespace {
 
-// Turns the driver's events into the response's, with one summary per point from the solver.
-void AssembleEvents(const Branch& branch,
-                    const std::function<OrbitSummary(const BranchPoint&)>& summarize,
-                    FrequencyResponse* response) {
+// Turns the driver's events into the response's, with one summary and the multipliers per
+// point from the solver.
+void AssembleEvents(
+    const Branch& branch, const std::function<OrbitSummary(const BranchPoint&)>& summarize,
+    const std::function<std::vector<std::complex<double>>(const BranchPoint&)>& multipliers,
+    FrequencyResponse* response) {
   for (const Event& e : branch.events) {
     ResponseEvent event;
     event.omega = e.point.lambda;
@@ -53,19 +55,35 @@ void AssembleEvents(const Branch& branch,
       case EventType::kFold: event.type = "fold"; break;
       case EventType::kGrazing: event.type = "grazing"; break;
       case EventType::kStabilityChange: event.type = "stability-change"; break;
+      case EventType::kPeriodDoubling: event.type = "period-doubling"; break;
       case EventType::kOther: event.type = "other"; break;
+    }
+    if (e.type == EventType::kStabilityChange || e.type == EventType::kPeriodDoubling ||
+        e.type == EventType::kFold) {
+      event.multipliers = multipliers(e.point);
+      // Hill's method has no period-doubling monitor of its own: a stability change whose
+      // critical multiplier is real and negative is one.
+      if (e.type == EventType::kStabilityChange && !event.multipliers.empty()) {
+        const std::complex<double> mu = event.multipliers.front();
+        if (mu.real() < 0.0 && std::abs(mu.imag()) < 1e-6) event.type = "period-doubling";
+      }
     }
     response->events.push_back(event);
   }
-  // A fold is itself a stability change (a real exponent crosses zero there): report it once.
+  // A fold or a period doubling is itself a stability change (a multiplier crosses the unit
+  // circle there): report it once.
+  // (With shooting a period doubling is found by both its own monitor and the stability one.)
   std::vector<ResponseEvent> kept;
   for (const ResponseEvent& e : response->events) {
-    const bool at_fold = e.type == "stability-change" &&
-                         std::any_of(response->events.begin(), response->events.end(),
-                                     [&](const ResponseEvent& f) {
-                                       return f.type == "fold" && std::abs(f.omega - e.omega) < 1e-6;
-                                     });
-    if (!at_fold) kept.push_back(e);
+    const bool duplicate = std::any_of(kept.begin(), kept.end(), [&](const ResponseEvent& f) {
+      return f.type == e.type && std::abs(f.omega - e.omega) < 1e-6;
+    });
+    const bool at_fold_or_doubling =
+        e.type == "stability-change" &&
+        std::any_of(response->events.begin(), response->events.end(), [&](const ResponseEvent& f) {
+          return (f.type == "fold" || f.type == "period-doubling") && std::abs(f.omega - e.omega) < 1e-6;
+        });
+    if (!duplicate && !at_fold_or_doubling) kept.push_back(e);
   }
   response->events = kept;
   for (const ResponseEvent& e : response->events) {
@@ -164,7 +182,9 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
       if (options.stability) AddShootingStability(problem, p.u, p.lambda, &point);
       response.points.push_back(std::move(point));
     }
-    AssembleEvents(branch, summarize, &response);
+    AssembleEvents(branch, summarize,
+                   [&](const BranchPoint& p) { return problem.FloquetMultipliers(p.u, p.lambda); },
+                   &response);
     return response;
   }
 
@@ -190,7 +210,15 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
     }
     response.points.push_back(std::move(point));
   }
-  AssembleEvents(branch, summarize, &response);
+  const auto multipliers = [&](const BranchPoint& p) {
+    std::vector<std::complex<double>> m;
+    if (!has_stability) return m;
+    problem.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2);
+    const double period = 2.0 * std::numbers::pi / p.lambda;
+    for (const auto& mu : problem.FloquetExponents(p.u, p.lambda)) m.push_back(std::exp(mu * period));
+    return m;
+  };
+  AssembleEvents(branch, summarize, multipliers, &response);
   return response;
 }
 

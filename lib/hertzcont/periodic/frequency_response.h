@@ -48,15 +48,19 @@ struct ResponsePoint {
   Vector harmonics;  ///< c0, a1, b1, ... of eta (HB), or the state (eta, eta') at phase 0 (shooting)
 };
 
-/// A located special point: fold (with its jump direction), grazing or stability change.
+/// A located special point: fold (with its jump direction), grazing, period doubling or
+/// another stability change.
 struct ResponseEvent {
-  std::string type;  ///< "fold", "grazing", "stability-change"
+  std::string type;  ///< "fold", "grazing", "period-doubling", "stability-change"
   double omega{};
   OrbitSummary orbit;
   std::string jump;  ///< folds: "down" or "up" (SPEC.md)
   bool located{};
   double bracket{};  ///< arclength bracket of the location
   int after_point{}; ///< the event lies between points[after_point] and the next
+  /// Floquet multipliers there (folds and stability changes, when stability is computed),
+  /// by decreasing modulus.
+  std::vector<std::complex<double>> multipliers;
 };
 
 struct FrequencyResponse {

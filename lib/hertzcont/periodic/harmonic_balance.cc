@@ -589,10 +589,24 @@ std::vector<std::complex<double>> HarmonicBalance::FloquetExponents(const Vector
   std::sort(all.begin(), all.end(), [](const auto& x, const auto& y) {
     return std::abs(x.imag()) < std::abs(y.imag());
   });
-  all.resize(static_cast<size_t>(2 * n_));
-  std::sort(all.begin(), all.end(),
+  // Exponents that differ by a multiple of i omega are one multiplier. Near a period doubling
+  // a negative multiplier shows as the pair re +- i omega/2, both of the smallest |Im|: keep one.
+  std::vector<std::complex<double>> chosen;
+  const auto same_multiplier = [&](std::complex<double> a, std::complex<double> b) {
+    const double turns = (a.imag() - b.imag()) / omega;
+    return std::abs(a.real() - b.real()) <= 1e-6 * (1.0 + std::abs(a.real())) &&
+           std::abs(turns - std::round(turns)) < 1e-6 && std::round(turns) != 0.0;
+  };
+  for (const auto& candidate : all) {
+    if (static_cast<int>(chosen.size()) == 2 * n_) break;
+    if (std::none_of(chosen.begin(), chosen.end(),
+                     [&](const auto& c) { return same_multiplier(candidate, c); })) {
+      chosen.push_back(candidate);
+    }
+  }
+  std::sort(chosen.begin(), chosen.end(),
             [](const auto& x, const auto& y) { return x.real() > y.real(); });
-  return all;
+  return chosen;
 }
 
 }  // namespace hertzcont

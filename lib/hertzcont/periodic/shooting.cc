@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -248,11 +249,12 @@ std::vector<std::complex<double>> Shooting::FloquetMultipliers(const Vector& u,
 }
 
 int Shooting::num_monitors() const {
-  return (grazing_monitor_ ? 1 : 0) + (options_.stability_monitor ? 1 : 0);
+  return (grazing_monitor_ ? 1 : 0) + (options_.stability_monitor ? 2 : 0);
 }
 
 MonitorKind Shooting::monitor_kind(int i) const {
-  return grazing_monitor_ && i == 0 ? MonitorKind::kGrazing : MonitorKind::kStability;
+  if (grazing_monitor_ && i == 0) return MonitorKind::kGrazing;
+  return i == num_monitors() - 1 ? MonitorKind::kPeriodDoubling : MonitorKind::kStability;
 }
 
 PeriodicResponse Shooting::Analyse(const Vector& u, double lambda) const {
@@ -280,8 +282,19 @@ void Shooting::Monitors(const Vector& u, double lambda, Vector* values) const {
     (*values)[next++] = r.summary.converged() ? gap[0] : NAN;
   }
   if (options_.stability_monitor) {
-    const auto m = FloquetMultipliers(u, lambda);
-    (*values)[next++] = m.empty() ? NAN : std::abs(m.front()) - 1.0;
+    const ShootingFlow flow = Flow(u, lambda);
+    if (!flow.ok) {
+      (*values)[next++] = NAN;
+      (*values)[next++] = NAN;
+      return;
+    }
+    const Eigen::EigenSolver<Matrix> eigen(flow.monodromy, false);
+    (*values)[next++] = eigen.eigenvalues().cwiseAbs().maxCoeff() - 1.0;
+    // det(M + I) = prod (mu_i + 1): it changes sign exactly where a real multiplier passes
+    // through -1 (a complex pair contributes |mu + 1|^2 > 0), which |mu|max - 1 cannot tell
+    // from a fold's +1.
+    const int n2 = 2 * n_;
+    (*values)[next++] = (flow.monodromy + Matrix::Identity(n2, n2)).determinant();
   }
 }
 

@@ -55,7 +55,7 @@ class Shooting final : public ContinuationProblem, public TwoParameterPeriodic {
                   Vector* gradient_p) const override;
 
   /// Monitors: the smallest gap over the orbit (one-contact, one-degree-of-freedom models),
-  /// then the largest multiplier modulus minus one.
+  /// then the largest multiplier modulus minus one, then det(monodromy + I) (period doubling).
   int num_monitors() const override;
   MonitorKind monitor_kind(int i) const override;
   void Monitors(const Vector& u, double lambda, Vector* values) const override;
