@@ -311,6 +311,58 @@ TEST(PeriodDoubling, CvodeSettlesOnAPeriodTwoOrbitInsideTheTongue) {
               two, one, (strobe[0] - x).norm());
   EXPECT_LT(two, 1e-6);
   EXPECT_GT(one, 1e-3);
+
+}
+
+TEST(PeriodDoubling, SwitchesOntoThePeriodTwoBranchAtTheDoubling) {
+  // Switched onto at the tongue's first period doubling and continued by shooting over two
+  // forcing periods. The doubling is subcritical: the period-2 orbits exist on the stable side
+  // (omega below it), unstable, which is why the CVODE run above leaves for a distant orbit.
+  const double sigma = 0.6, zeta = 0.01;
+  const FrequencyResponse curve = TongueCurve(PeriodicMethod::kShooting);
+  const auto doublings = Doublings(curve);
+  ASSERT_EQ(doublings.size(), 2u);
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.omega_min = 1.85;
+  options.omega_max = 2.2;
+  options.continuation.max_step = 0.02;
+  const FrequencyResponse branch = HertzPeriodDoubledBranch(sigma, zeta, *doublings[0], options);
+  ASSERT_TRUE(branch.ok()) << branch.summary.BriefReport();
+  ASSERT_GE(branch.points.size(), 10u);
+  const HertzContact model(zeta);
+  // An independent check of each orbit: CVODE at rtol 1e-13 from its state, over one and two
+  // forcing periods.
+  IntegratorOptions tight;
+  tight.relative_tolerance = 1e-13;
+  tight.absolute_tolerance = 1e-15;
+  double worst_two = 0.0, least_one = INFINITY, highest = 0.0;
+  for (const ResponsePoint& p : branch.points) {
+    highest = std::max(highest, p.omega);
+    EXPECT_FALSE(p.stable) << p.omega;
+    TimeIntegrator integrator(model, HertzContact::Load(sigma, p.omega), tight);
+    integrator.Reset(0.0, p.harmonics.head(1), p.harmonics.tail(1));
+    const double period = 2.0 * std::numbers::pi / p.omega;
+    ASSERT_NE(integrator.Advance(period), AdvanceStatus::kFailed);
+    Vector after_one(2);
+    after_one << integrator.state().q[0], integrator.state().v[0];
+    ASSERT_NE(integrator.Advance(2.0 * period), AdvanceStatus::kFailed);
+    Vector after_two(2);
+    after_two << integrator.state().q[0], integrator.state().v[0];
+    worst_two = std::max(worst_two, (after_two - p.harmonics).norm());
+    least_one = std::min(least_one, (after_one - p.harmonics).norm());
+  }
+  std::printf("period-2 branch: %zu points, omega up to %.9f (doubling at %.9f), |P^2 x - x| <= %.3e, "
+              "|P x - x| >= %.3e\n", branch.points.size(), highest, doublings[0]->omega, worst_two, least_one);
+  // Shooting's residual at rtol 1e-11, amplified by (M^2 - I)^-1 near the branch point.
+  EXPECT_LT(worst_two, 1e-7);
+  // Not the period-1 orbit: far from it except right at the branch point, where the branch
+  // is born with zero amplitude (the first step is 1e-2 along the eigenvector).
+  EXPECT_GT(least_one, 1e-3);
+  // The branch turns at the doubling (omega - omega_pd ~ -amplitude^2): its highest sampled
+  // frequency lies just below it.
+  EXPECT_LE(highest, doublings[0]->omega + 1e-8);
+  EXPECT_GT(highest, doublings[0]->omega - 1e-3);
 }
 
 }  // namespace

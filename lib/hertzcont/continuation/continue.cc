@@ -349,6 +349,23 @@ bool SolveAtFixedLambda(const ContinuationProblem& problem, double lambda, Vecto
   return false;
 }
 
+bool SolveOnHyperplane(const ContinuationProblem& problem, const Vector& normal, Vector* u,
+                       double* lambda, const ContinuationOptions& options, int* iterations) {
+  const int n = problem.num_unknowns();
+  RequireArgument(u->size() == n && normal.size() == n + 1 && normal.norm() > 0.0,
+                  "SolveOnHyperplane: u or the normal does not match the problem's unknowns");
+  Workspace ws;
+  ws.Resize(n);
+  Vector y;
+  int used = 0;
+  const bool ok = Correct(problem, ws, normal.normalized(), Stack(*u, *lambda), options, &y, &used);
+  if (iterations != nullptr) *iterations = used;
+  if (!ok) return false;
+  *u = y.head(n);
+  *lambda = y[n];
+  return true;
+}
+
 Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
                 const ContinuationOptions& options, ContinuationObserver* observer) {
   RequireValid(options, "ContinuationOptions");
@@ -374,8 +391,17 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
   Vector u = u0;
   int iterations = 0;
   if (!SolveAtFixedLambda(problem, lambda0, &u, options, &iterations)) {
-    return finish(ContinuationTermination::kInitialPointFailed,
-                  "Newton did not converge at lambda = " + FormatValue(lambda0));
+    // At a fold in lambda (a branch that has just been switched onto, a start next to the
+    // turning point of a locus) Newton at fixed lambda is nearly singular and may wander, yet
+    // the start may already be on the branch: accept it if its residual says so.
+    Vector residual;
+    u = u0;
+    iterations = 0;
+    if (!problem.Evaluate(u, lambda0, &residual, nullptr, nullptr) ||
+        !(residual.lpNorm<Eigen::Infinity>() <= options.newton_tolerance)) {
+      return finish(ContinuationTermination::kInitialPointFailed,
+                    "Newton did not converge at lambda = " + FormatValue(lambda0));
+    }
   }
   summary.newton_iterations += iterations;
   Vector y = Stack(u, lambda0);
@@ -440,8 +466,11 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       if (segment.At(s_bound, &yb, nullptr)) ub = yb.head(ws.n);
       if (!SolveAtFixedLambda(problem, bound, &ub, options, &iterations) ||
           !Tangent(problem, ws, Stack(ub, bound), t, &t_new)) {
-        return finish(ContinuationTermination::kStepTooSmall,
-                      "could not land on the bound lambda = " + FormatValue(bound));
+        // The branch does leave the window in this step; only the landing exactly on the
+        // bound failed (it may be a fold there, or noise): the points so far stand.
+        return finish(ContinuationTermination::kReachedBoundary,
+                      "left the window within a step of the last point; could not land on the "
+                      "bound lambda = " + FormatValue(bound));
       }
       y_new = Stack(ub, bound);
       h_used = s_bound;

@@ -12,6 +12,13 @@ namespace hertzcont {
 Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
                 const ContinuationOptions& options = {}, ContinuationObserver* observer = nullptr);
 
+/// Newton on F(u, lambda) = 0 restricted to the hyperplane through (u, lambda) with the given
+/// normal (size n + 1): where a branch crosses it, lambda free. Off a branch point along the
+/// new branch's direction it lands on that branch. Returns false if it did not converge.
+bool SolveOnHyperplane(const ContinuationProblem& problem, const Vector& normal, Vector* u,
+                       double* lambda, const ContinuationOptions& options = {},
+                       int* iterations = nullptr);
+
 /// Newton on F(u, lambda) = 0 at fixed lambda; returns false if it did not converge.
 bool SolveAtFixedLambda(const ContinuationProblem& problem, double lambda, Vector* u,
                         const ContinuationOptions& options = {}, int* iterations = nullptr);

@@ -37,7 +37,7 @@ PeriodicResponse NewResponse(const HarmonicLoad& load, const SteadyStateOptions&
                   std::string(caller) + ": omega = " + FormatValue(load.omega) + " must be > 0");
   PeriodicResponse r;
   r.omega = load.omega;
-  r.period = 2.0 * std::numbers::pi / load.omega;
+  r.period = options.period_multiple * 2.0 * std::numbers::pi / load.omega;
   r.summary.message.clear();
   return r;
 }
@@ -52,7 +52,9 @@ bool SteadyStateOptions::IsValid(std::string* why) const {
          CheckField(samples_per_period >= 8, "samples_per_period", samples_per_period, "be >= 8",
                     why) &&
          CheckField(num_harmonics >= 1 && 2 * num_harmonics < samples_per_period, "num_harmonics",
-                    num_harmonics, "lie in [1, samples_per_period / 2)", why);
+                    num_harmonics, "lie in [1, samples_per_period / 2)", why) &&
+         CheckField(period_multiple >= 1 && period_multiple <= 16, "period_multiple",
+                    period_multiple, "lie in [1, 16]", why);
 }
 
 std::string SteadyStateSummary::BriefReport() const {

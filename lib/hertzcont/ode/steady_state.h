@@ -20,6 +20,9 @@ struct SteadyStateOptions {
   int max_periods{20000};         ///< give up after this many forcing periods
   int samples_per_period{256};    ///< uniform samples of the analysed period (>= 8)
   int num_harmonics{8};           ///< harmonics reported (< samples_per_period / 2)
+  /// The orbit's period in forcing periods (2 for a period-doubled orbit): the stroboscope,
+  /// the analysed period and the harmonics' base frequency omega / period_multiple follow it.
+  int period_multiple{1};
 
   bool IsValid(std::string* why) const;
 };

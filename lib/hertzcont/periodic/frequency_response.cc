@@ -1,5 +1,7 @@
 #include "hertzcont/periodic/frequency_response.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <functional>
 #include <cmath>
@@ -51,6 +53,7 @@ void AssembleEvents(
     event.located = e.located;
     event.bracket = e.bracket;
     event.after_point = e.after_point;
+    event.state = e.point.u;
     switch (e.type) {
       case EventType::kFold: event.type = "fold"; break;
       case EventType::kGrazing: event.type = "grazing"; break;
@@ -219,6 +222,90 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
     return m;
   };
   AssembleEvents(branch, summarize, multipliers, &response);
+  return response;
+}
+
+FrequencyResponse HertzPeriodDoubledBranch(double sigma, double zeta, const ResponseEvent& doubling,
+                                           const FrequencyResponseOptions& options) {
+  std::string why;
+  RequireArgument(CheckField(std::isfinite(sigma) && sigma > 0.0, "sigma", sigma, "be > 0", &why), why);
+  RequireValid(options, "FrequencyResponseOptions");
+  RequireArgument(doubling.type == "period-doubling" && doubling.state.size() == 2,
+                  "HertzPeriodDoubledBranch: the event is not a period doubling of a shooting curve");
+  const HertzContact model(zeta);
+  FrequencyResponse response;
+  response.sigma = sigma;
+  response.zeta = zeta;
+  const double omega_pd = doubling.omega;
+  const Vector x_pd = doubling.state;
+
+  // The eigenvector of the multiplier closest to -1 on the period-1 orbit.
+  ShootingOptions one = options.shooting;
+  one.periods = 1;
+  const Shooting period_one(model, HertzContact::Load(sigma, 0.0), one);
+  const ShootingFlow flow = period_one.Flow(x_pd, omega_pd);
+  RequireArgument(flow.ok, "HertzPeriodDoubledBranch: no monodromy at the event (" + flow.message + ")");
+  const Eigen::EigenSolver<Matrix> eigen(flow.monodromy);
+  int critical = 0;
+  for (int i = 1; i < eigen.eigenvalues().size(); ++i) {
+    if (std::abs(eigen.eigenvalues()[i] + 1.0) < std::abs(eigen.eigenvalues()[critical] + 1.0)) critical = i;
+  }
+  const Vector v = eigen.eigenvectors().col(critical).real().normalized();
+
+  ShootingOptions two = options.shooting;
+  two.periods = 2;
+  two.stability_monitor = options.stability;
+  Shooting problem(model, HertzContact::Load(sigma, 0.0), two);
+  // Off the branch point along v, on the hyperplane normal to v: the period-1 branch crosses
+  // that hyperplane far away (it moves across v only as omega changes), the period-2 branch
+  // right there.
+  Vector u = x_pd + 1e-2 * std::max(1.0, x_pd.norm()) * v;
+  double omega = omega_pd;
+  Vector normal = Vector::Zero(3);
+  normal.head(2) = v;
+  ContinuationOptions continuation = options.continuation;
+  continuation.lambda_min = options.omega_min;
+  continuation.lambda_max = options.omega_max;
+  if (!SolveOnHyperplane(problem, normal, &u, &omega, continuation) ||
+      (period_one.FlowTo(u, omega, 1.0, 0.0).end - u).norm() < 1e-6) {
+    response.summary.termination = ContinuationTermination::kInitialPointFailed;
+    response.summary.message = "no period-2 orbit found next to the period doubling at omega = " +
+                               FormatValue(omega_pd);
+    return response;
+  }
+  const auto summarize = [&](const BranchPoint& p) {
+    return SummaryOf(model, problem.Analyse(p.u, p.lambda));
+  };
+  std::vector<BranchPoint> points;
+  Branch both;
+  for (const int direction : {-1, +1}) {
+    continuation.direction = direction;
+    const Branch run = Continue(problem, u, omega, continuation);
+    if (direction < 0) {
+      points.assign(run.points.rbegin(), run.points.rend());
+      both = run;
+      // Reversed: an event between points i and i + 1 of the run lies between N-2-i and N-1-i.
+      const int count = static_cast<int>(run.points.size());
+      for (Event& e : both.events) e.after_point = count - 2 - e.after_point;
+    } else {
+      points.insert(points.end(), run.points.begin() + (run.points.empty() ? 0 : 1), run.points.end());
+      for (Event e : run.events) {
+        e.after_point += static_cast<int>(both.points.size()) - 1;
+        both.events.push_back(e);
+      }
+      response.summary = run.summary;
+      if (!both.summary.ok()) response.summary = both.summary;
+    }
+  }
+  both.points = points;
+  for (const BranchPoint& p : points) {
+    ResponsePoint point = BasePoint(p, summarize(p));
+    if (options.stability) AddShootingStability(problem, p.u, p.lambda, &point);
+    response.points.push_back(std::move(point));
+  }
+  AssembleEvents(both, summarize,
+                 [&](const BranchPoint& p) { return problem.FloquetMultipliers(p.u, p.lambda); },
+                 &response);
   return response;
 }
 

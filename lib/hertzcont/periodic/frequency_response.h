@@ -61,6 +61,7 @@ struct ResponseEvent {
   /// Floquet multipliers there (folds and stability changes, when stability is computed),
   /// by decreasing modulus.
   std::vector<std::complex<double>> multipliers;
+  Vector state;  ///< the located orbit's unknowns (as ResponsePoint::harmonics)
 };
 
 struct FrequencyResponse {
@@ -74,6 +75,15 @@ struct FrequencyResponse {
   bool ok() const { return summary.ok(); }
   std::string BriefReport() const;
 };
+
+/// The period-2 orbits born at a period doubling of a shooting curve (`doubling`, an event of
+/// type "period-doubling" whose state is (eta, eta') at phase zero): switches onto them off
+/// the period-1 orbit along the eigenvector of the multiplier -1, then continues them in
+/// omega on [omega_min, omega_max] by shooting over two forcing periods. Their multipliers are
+/// those of the two-period map. Throws std::invalid_argument on bad input or an event that is
+/// not a shooting period doubling; a failed switch is reported in the summary.
+FrequencyResponse HertzPeriodDoubledBranch(double sigma, double zeta, const ResponseEvent& doubling,
+                                           const FrequencyResponseOptions& options = {});
 
 /// SPEC.md's orbit quantities from one analysed period (shooting's orbits; no truncation).
 OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r);

@@ -12,7 +12,8 @@
 
 namespace hertzcont {
 bool ShootingOptions::IsValid(std::string* why) const {
-  return CheckNested(integrator, "integrator", why);
+  return CheckNested(integrator, "integrator", why) &&
+         CheckField(periods >= 1 && periods <= 16, "periods", periods, "lie in [1, 16]", why);
 }
 
 Shooting::Shooting(const Oscillator& model, const HarmonicLoad& load,
@@ -68,8 +69,8 @@ ShootingFlow Shooting::FlowTo(const Vector& u, double omega, double scale, doubl
     flow.message = "bad state, omega or scale";
     return flow;
   }
-  const double period = 2.0 * std::numbers::pi / omega;
-  // Over a whole period the end time itself depends on omega: dT/domega = -2 pi / omega^2.
+  const double period = options_.periods * 2.0 * std::numbers::pi / omega;
+  // Over a whole period the end time itself depends on omega: dT/domega = -T / omega.
   const bool whole_period = !(t_end > 0.0);
   if (whole_period) t_end = period;
   const HarmonicLoad load = LoadAt(omega, scale);
@@ -85,8 +86,7 @@ ShootingFlow Shooting::FlowTo(const Vector& u, double omega, double scale, doubl
   };
   const auto finish = [&](ContactState end_state) {
     if (whole_period) {
-      flow.load_sensitivity.col(0) +=
-          field(flow.end, t_end, end_state) * (-2.0 * std::numbers::pi / (omega * omega));
+      flow.load_sensitivity.col(0) += field(flow.end, t_end, end_state) * (-period / omega);
     }
     flow.ok = true;
     return flow;
@@ -264,6 +264,7 @@ PeriodicResponse Shooting::Analyse(const Vector& u, double lambda) const {
 PeriodicResponse Shooting::AnalyseAt(const Vector& u, double omega, double scale) const {
   SteadyStateOptions options;
   options.integrator = options_.integrator;
+  options.period_multiple = options_.periods;
   OscillatorState start;
   start.tau = 0.0;
   start.q = u.head(n_);

@@ -21,6 +21,9 @@ namespace hertzcont {
 struct ShootingOptions {
   IntegratorOptions integrator{};
   bool stability_monitor{true};  ///< monitor: largest Floquet multiplier modulus minus one
+  /// The orbit's period in forcing periods: 2 shoots over two of them, for the period-doubled
+  /// orbits born where a multiplier passes -1 (the monodromy is then that of P^2).
+  int periods{1};
 
   bool IsValid(std::string* why) const;
 };
