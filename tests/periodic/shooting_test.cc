@@ -363,6 +363,43 @@ TEST(PeriodDoubling, SwitchesOntoThePeriodTwoBranchAtTheDoubling) {
   // frequency lies just below it.
   EXPECT_LE(highest, doublings[0]->omega + 1e-8);
   EXPECT_GT(highest, doublings[0]->omega - 1e-3);
+
+  // Harmonic balance in harmonics of omega/2 finds the same period-2 orbit: at a branch point
+  // in contact throughout, started from the shooting orbit's own Fourier coefficients.
+  const ResponsePoint* chosen = nullptr;
+  for (const ResponsePoint& p : branch.points) {
+    if (p.orbit.eta_min > -1.3 && p.orbit.eta_min < -0.8) chosen = &p;
+  }
+  ASSERT_NE(chosen, nullptr);
+  ShootingOptions over_two;
+  over_two.periods = 2;
+  const Shooting period_two(model, HertzContact::Load(sigma, 0.0), over_two);
+  const PeriodicResponse orbit = period_two.Analyse(chosen->harmonics, chosen->omega);
+  HarmonicBalanceOptions hb_options;
+  hb_options.subharmonic = 2;
+  hb_options.harmonics = 24;
+  hb_options.hill_harmonics = 0;
+  HarmonicBalance hb(model, HertzContact::Load(sigma, 0.0), hb_options);
+  Vector u = Vector::Zero(hb.num_unknowns());
+  const size_t count = orbit.q0.size();
+  for (size_t j = 0; j < count; ++j) {
+    const double phi = 2.0 * std::numbers::pi * static_cast<double>(j) / static_cast<double>(count);
+    u[0] += orbit.q0[j] / static_cast<double>(count);
+    for (int k = 1; k <= 24; ++k) {
+      u[2 * k - 1] += 2.0 * orbit.q0[j] * std::cos(k * phi) / static_cast<double>(count);
+      u[2 * k] += 2.0 * orbit.q0[j] * std::sin(k * phi) / static_cast<double>(count);
+    }
+  }
+  ASSERT_TRUE(SolveAtFixedLambda(hb, chosen->omega, &u));
+  const OrbitSummary s = hb.Summarize(u, chosen->omega);
+  std::printf("HB(omega/2) at omega = %.6f: eta_min %.12f (shooting %.12f), eta_max %.12f (%.12f), "
+              "first harmonic %.3e, H = %d\n", chosen->omega, s.eta_min, orbit.q0_min, s.eta_max,
+              orbit.q0_max, std::hypot(u[1], u[2]), hb.harmonics());
+  // HB at its 1e-9 truncation tolerance on a smooth orbit, shooting at rtol 1e-11.
+  EXPECT_NEAR(s.eta_min, orbit.q0_min, 1e-8);
+  EXPECT_NEAR(s.eta_max, orbit.q0_max, 1e-8);
+  EXPECT_NEAR(s.mean_load, 1.0, 1e-8);           // the exact invariant mean(f) = 1
+  EXPECT_GT(std::hypot(u[1], u[2]), 1e-2);       // a harmonic of omega/2: not period 1
 }
 
 }  // namespace

@@ -66,7 +66,9 @@ bool HarmonicBalanceOptions::IsValid(std::string* why) const {
                     "be >= 3 (below that the Jacobian's spectra alias onto the unknowns)", why) &&
          CheckField(truncation_tolerance > 0.0 && truncation_tolerance < 1e-2,
                     "truncation_tolerance", truncation_tolerance, "lie in (0, 1e-2)", why) &&
-         CheckField(hill_harmonics >= 0, "hill_harmonics", hill_harmonics, "be >= 0", why);
+         CheckField(hill_harmonics >= 0, "hill_harmonics", hill_harmonics, "be >= 0", why) &&
+         CheckField(subharmonic >= 1 && subharmonic <= 16 && subharmonic <= min_harmonics,
+                    "subharmonic", subharmonic, "lie in [1, min(16, min_harmonics)]", why);
 }
 
 HarmonicBalance::HarmonicBalance(const Oscillator& model, const HarmonicLoad& load,
@@ -89,7 +91,8 @@ HarmonicBalance::HarmonicBalance(const Oscillator& model, const HarmonicLoad& lo
 HarmonicBalance::~HarmonicBalance() = default;
 
 void HarmonicBalance::SetHarmonics(int harmonics) {
-  RequireArgument(harmonics >= 1, "HarmonicBalance: harmonics must be >= 1");
+  RequireArgument(harmonics >= options_.subharmonic,
+                  "HarmonicBalance: harmonics must be >= subharmonic (the forcing's harmonic)");
   harmonics_ = harmonics;
   samples_ = SamplesFor(harmonics, options_.samples_per_harmonic);
   auto& fft = ffts_[samples_];
@@ -190,6 +193,10 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
   const int m = w.m;
   const int size = n_ * m;
   if (u.size() != size || !(omega > 0.0)) return false;
+  // The series' base frequency; `omega` below is that (the forcing's over subharmonic).
+  const int nu = options_.subharmonic;
+  const double forcing_omega = omega;
+  omega = forcing_omega / nu;
   Sample(u, omega, jacobian_u != nullptr || d_omega != nullptr);
   RealFft& fft = *ffts_.at(samples_);
   auto spectrum = fft.spectrum();
@@ -225,7 +232,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
       double* r = residual->data() + d * m;
       project(r);
       r[0] -= load_.mean[d];
-      r[A(1)] -= scale * load_.amplitude[d];
+      r[A(nu)] -= scale * load_.amplitude[d];
       add_inertia(r, d, -omega * omega);
     }
     if (!residual->allFinite()) return false;
@@ -233,7 +240,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
 
   if (d_scale != nullptr) {
     d_scale->setZero(size);
-    for (int d = 0; d < n_; ++d) (*d_scale)[d * m + A(1)] = -load_.amplitude[d];
+    for (int d = 0; d < n_; ++d) (*d_scale)[d * m + A(nu)] = -load_.amplitude[d];
   }
   if (d_omega != nullptr) {
     d_omega->resize(size);
@@ -248,6 +255,8 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
       project(r);
       add_inertia(r, d, -2.0 * omega);
     }
+    // That was d/d(base frequency); base = omega / nu.
+    if (nu != 1) *d_omega /= nu;
   }
 
   if (jacobian_u != nullptr) {
@@ -369,7 +378,7 @@ void HarmonicBalance::Monitors(const Vector& u, double lambda, Vector* values) c
 }
 
 OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
-  const double omega = OmegaAt(lambda);
+  const double omega = OmegaAt(lambda) / options_.subharmonic;
   Sample(u, omega, false);
   Work& w = *work_;
   OrbitSummary s;
@@ -546,16 +555,16 @@ Vector HarmonicBalance::LinearGuess(const Vector& q_static, double lambda) const
   Vector u = Vector::Zero(n_ * m);
   for (int d = 0; d < n_; ++d) {
     u[d * m] = q_static[d];
-    // Re(X e^{i phi}) = Re X cos(phi) - Im X sin(phi).
-    u[d * m + A(1)] = x[d].real();
-    u[d * m + B(1)] = -x[d].imag();
+    // Re(X e^{i nu phi}) = Re X cos(nu phi) - Im X sin(nu phi): the forcing's harmonic.
+    u[d * m + A(options_.subharmonic)] = x[d].real();
+    u[d * m + B(options_.subharmonic)] = -x[d].imag();
   }
   return u;
 }
 
 std::vector<std::complex<double>> HarmonicBalance::FloquetExponents(const Vector& u,
                                                                      double lambda) const {
-  const double omega = OmegaAt(lambda);
+  const double omega = OmegaAt(lambda) / options_.subharmonic;  // the series' base frequency
   Matrix jacobian;
   if (!Evaluate(u, lambda, nullptr, &jacobian, nullptr)) return {};
   const Work& w = *work_;

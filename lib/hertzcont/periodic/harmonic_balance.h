@@ -36,6 +36,10 @@ struct HarmonicBalanceOptions {
   double truncation_tolerance{1e-9};
   /// Harmonics of the Hill matrix for stability (0: no stability monitor). Capped at H.
   int hill_harmonics{24};
+  /// The series is in harmonics of omega / subharmonic (2: the period-doubled orbits of a
+  /// 1:2 subharmonic resonance); the forcing sits at harmonic `subharmonic`. H, min_harmonics
+  /// and hill_harmonics count harmonics of that base frequency.
+  int subharmonic{1};
 
   bool IsValid(std::string* why) const;
 };
@@ -102,7 +106,8 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   /// The orbit's summary quantities.
   OrbitSummary Summarize(const Vector& u, double lambda) const;
   /// Floquet exponents by Hill's method: the 2 n eigenvalues of the Hill matrix with the
-  /// smallest |Im|, sorted by decreasing real part. Multipliers are exp(mu 2 pi / omega).
+  /// smallest |Im|, sorted by decreasing real part. Multipliers over the orbit's period are
+  /// exp(mu 2 pi subharmonic / omega).
   std::vector<std::complex<double>> FloquetExponents(const Vector& u, double lambda) const;
   /// Estimated truncation error (see truncation_tolerance) and the decay ratio per harmonic.
   double TruncationEstimate(const Vector& u, double* decay = nullptr) const;
