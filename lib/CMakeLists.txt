@@ -19,6 +19,7 @@ add_library(hertzcont
   hertzcont/periodic/shooting.cc
   hertzcont/periodic/two_parameter.cc
   hertzcont/periodic/contact_loss.cc
+  hertzcont/periodic/backbone.cc
   hertzcont/io/frequency_response_io.cc
   hertzcont/io/gnuplot.cc
   hertzcont/io/contact_loss_io.cc

@@ -33,6 +33,7 @@ target_link_libraries(benchmark_folds_test PRIVATE nlohmann_json::nlohmann_json)
 hertzcont_test(stepped_sine_sweep_test sweep/stepped_sine_sweep_test.cc LABELS integration)
 hertzcont_test(shooting_test periodic/shooting_test.cc)
 hertzcont_test(contact_loss_test periodic/contact_loss_test.cc)
+hertzcont_test(backbone_test periodic/backbone_test.cc)
 hertzcont_test(reference_values_test integration/reference_values_test.cc LABELS integration)
 target_compile_definitions(reference_values_test PRIVATE
   HERTZCONT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/data/reference")

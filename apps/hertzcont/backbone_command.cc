@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "hertzcont/periodic/backbone.h"
 #include "hertzcont/analytic/exact_backbone.h"
 #include "hertzcont/analytic/multiple_scales.h"
 #include "hertzcont/ode/free_vibration.h"
@@ -18,8 +19,10 @@ class BackboneCommand final : public Command {
     sub->add_option("--alpha", alpha_,
                     "free-vibration amplitude: start at eta = -alpha (0 < alpha <= 1.5); "
                     "without it, a table over alpha = 0.1 .. 1.5");
-    sub->add_option("--method", method_, "exact (quadrature), multiple-scales (eq. 14-15), cvode")
-        ->check(CLI::IsMember({"exact", "multiple-scales", "cvode"}))
+    sub->add_option("--method", method_,
+                    "exact (quadrature), multiple-scales (eq. 14-15), cvode (stop conditions), "
+                    "shooting (period as unknown), hb (harmonic balance, frequency as unknown)")
+        ->check(CLI::IsMember({"exact", "multiple-scales", "cvode", "shooting", "hb"}))
         ->capture_default_str();
     rig_.Register(sub);
     sub->add_flag("--json", json_, "one JSON document on stdout");
@@ -85,6 +88,11 @@ class BackboneCommand final : public Command {
       return p;
     }
     if (method_ == "cvode") return IntegratedBackbone(alpha);
+    if (method_ == "shooting" || method_ == "hb") {
+      const BackbonePoint p = method_ == "shooting" ? ShootingBackbone(alpha) : HarmonicBalanceBackbone(alpha);
+      if (!p.converged) throw NotConverged("backbone by " + method_ + " at alpha = " + Num(alpha, 17));
+      return p;
+    }
     const BackbonePoint p = ExactBackbone(alpha);
     if (!p.converged) throw NotConverged("backbone quadrature at alpha = " + Num(alpha, 17));
     return p;

@@ -144,6 +144,9 @@ TEST(Cli, BackboneMethodsAgreeWithinTheirAccuracy) {
   const double exact = omega("exact");
   EXPECT_NEAR(omega("cvode"), exact, 1e-9);
   EXPECT_NEAR(omega("multiple-scales"), exact, 3e-3 * 0.216);
+  // shooting and hb: tests/periodic/backbone_test.cc bounds.
+  EXPECT_NEAR(omega("shooting"), exact, 1e-10);
+  EXPECT_NEAR(omega("hb"), exact, 1e-10);
 }
 
 TEST(Cli, PhysicalJsonHasTheSpecKeys) {
