@@ -312,6 +312,36 @@ TEST(PeriodDoubling, CvodeSettlesOnAPeriodTwoOrbitInsideTheTongue) {
   EXPECT_LT(two, 1e-6);
   EXPECT_GT(one, 1e-3);
 
+  // The tongue's upper doubling (2.023188) is supercritical: its period-2 branch, switched
+  // onto and continued by shooting over two periods, is stable and passes through the orbit
+  // CVODE settled on.
+  const FrequencyResponse curve = TongueCurve(PeriodicMethod::kShooting);
+  const auto doublings = Doublings(curve);
+  ASSERT_EQ(doublings.size(), 2u);
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.omega_min = 1.9;
+  options.omega_max = 2.2;
+  options.continuation.max_step = 0.02;
+  const FrequencyResponse branch = HertzPeriodDoubledBranch(sigma, zeta, *doublings[1], options);
+  ASSERT_TRUE(branch.ok()) << branch.summary.BriefReport();
+  ShootingOptions over_two;
+  over_two.periods = 2;
+  const Shooting period_two(model, HertzContact::Load(sigma, 0.0), over_two);
+  double closest = INFINITY;
+  for (size_t i = 0; i + 1 < branch.points.size(); ++i) {
+    const ResponsePoint& a = branch.points[i];
+    const ResponsePoint& b = branch.points[i + 1];
+    if ((a.omega - omega) * (b.omega - omega) > 0.0 || a.omega == b.omega) continue;
+    const double w = (omega - a.omega) / (b.omega - a.omega);
+    Vector guess = (1.0 - w) * a.harmonics + w * b.harmonics;
+    if (!SolveAtFixedLambda(period_two, omega, &guess)) continue;
+    EXPECT_LT(std::abs(period_two.FloquetMultipliers(guess, omega).front()), 1.0);
+    for (const Vector& state : strobe) closest = std::min(closest, (guess - state).norm());
+  }
+  std::printf("stable period-2 branch vs CVODE's attractor: %.3e\n", closest);
+  // CVODE's strobe after 3000 periods (rtol 1e-11) against the shooting orbit.
+  EXPECT_LT(closest, 1e-7);
 }
 
 TEST(PeriodDoubling, SwitchesOntoThePeriodTwoBranchAtTheDoubling) {

@@ -259,15 +259,26 @@ FrequencyResponse HertzPeriodDoubledBranch(double sigma, double zeta, const Resp
   // Off the branch point along v, on the hyperplane normal to v: the period-1 branch crosses
   // that hyperplane far away (it moves across v only as omega changes), the period-2 branch
   // right there.
-  Vector u = x_pd + 1e-2 * std::max(1.0, x_pd.norm()) * v;
-  double omega = omega_pd;
   Vector normal = Vector::Zero(3);
   normal.head(2) = v;
   ContinuationOptions continuation = options.continuation;
   continuation.lambda_min = options.omega_min;
   continuation.lambda_max = options.omega_max;
-  if (!SolveOnHyperplane(problem, normal, &u, &omega, continuation) ||
-      (period_one.FlowTo(u, omega, 1.0, 0.0).end - u).norm() < 1e-6) {
+  // A few offsets on either side: the branch's curvature sets how far the hyperplane may be.
+  Vector u;
+  double omega = omega_pd;
+  bool switched = false;
+  for (const double offset : {1e-2, -1e-2, 3e-3, -3e-3, 3e-2, -3e-2}) {
+    u = x_pd + offset * std::max(1.0, x_pd.norm()) * v;
+    omega = omega_pd;
+    Vector residual;
+    switched = SolveOnHyperplane(problem, normal, &u, &omega, continuation) &&
+               (period_one.FlowTo(u, omega, 1.0, 0.0).end - u).norm() > 1e-6 &&
+               problem.Evaluate(u, omega, &residual, nullptr, nullptr) &&
+               residual.lpNorm<Eigen::Infinity>() <= continuation.newton_tolerance;
+    if (switched) break;
+  }
+  if (!switched) {
     response.summary.termination = ContinuationTermination::kInitialPointFailed;
     response.summary.message = "no period-2 orbit found next to the period doubling at omega = " +
                                FormatValue(omega_pd);
