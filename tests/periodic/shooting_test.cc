@@ -235,6 +235,16 @@ FrequencyResponse TongueCurve(PeriodicMethod method) {
   return HertzFrequencyResponse(0.6, 0.01, options);
 }
 
+// The period-2 branch born at a doubling of TongueCurve, by shooting on [omega_min, 2.2].
+FrequencyResponse DoubledBranch(const ResponseEvent& doubling, double omega_min) {
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.omega_min = omega_min;
+  options.omega_max = 2.2;
+  options.continuation.max_step = 0.02;
+  return HertzPeriodDoubledBranch(0.6, 0.01, doubling, options);
+}
+
 std::vector<const ResponseEvent*> Doublings(const FrequencyResponse& r) {
   std::vector<const ResponseEvent*> out;
   for (const ResponseEvent& e : r.events) {
@@ -318,12 +328,7 @@ TEST(PeriodDoubling, CvodeSettlesOnAPeriodTwoOrbitInsideTheTongue) {
   const FrequencyResponse curve = TongueCurve(PeriodicMethod::kShooting);
   const auto doublings = Doublings(curve);
   ASSERT_EQ(doublings.size(), 2u);
-  FrequencyResponseOptions options;
-  options.method = PeriodicMethod::kShooting;
-  options.omega_min = 1.9;
-  options.omega_max = 2.2;
-  options.continuation.max_step = 0.02;
-  const FrequencyResponse branch = HertzPeriodDoubledBranch(sigma, zeta, *doublings[1], options);
+  const FrequencyResponse branch = DoubledBranch(*doublings[1], 1.9);
   ASSERT_TRUE(branch.ok()) << branch.summary.BriefReport();
   ShootingOptions over_two;
   over_two.periods = 2;
@@ -352,12 +357,7 @@ TEST(PeriodDoubling, SwitchesOntoThePeriodTwoBranchAtTheDoubling) {
   const FrequencyResponse curve = TongueCurve(PeriodicMethod::kShooting);
   const auto doublings = Doublings(curve);
   ASSERT_EQ(doublings.size(), 2u);
-  FrequencyResponseOptions options;
-  options.method = PeriodicMethod::kShooting;
-  options.omega_min = 1.85;
-  options.omega_max = 2.2;
-  options.continuation.max_step = 0.02;
-  const FrequencyResponse branch = HertzPeriodDoubledBranch(sigma, zeta, *doublings[0], options);
+  const FrequencyResponse branch = DoubledBranch(*doublings[0], 1.85);
   ASSERT_TRUE(branch.ok()) << branch.summary.BriefReport();
   ASSERT_GE(branch.points.size(), 10u);
   const HertzContact model(zeta);
