@@ -265,17 +265,21 @@ FrequencyResponse HertzPeriodDoubledBranch(double sigma, double zeta, const Resp
   continuation.lambda_min = options.omega_min;
   continuation.lambda_max = options.omega_max;
   // A few offsets on either side: the branch's curvature sets how far the hyperplane may be.
-  Vector u;
-  double omega = omega_pd;
+  // An offset is kept when the branch can be continued from it both ways.
+  Branch down, up;
   bool switched = false;
   for (const double offset : {1e-2, -1e-2, 3e-3, -3e-3, 3e-2, -3e-2}) {
-    u = x_pd + offset * std::max(1.0, x_pd.norm()) * v;
-    omega = omega_pd;
-    Vector residual;
-    switched = SolveOnHyperplane(problem, normal, &u, &omega, continuation) &&
-               (period_one.FlowTo(u, omega, 1.0, 0.0).end - u).norm() > 1e-6 &&
-               problem.Evaluate(u, omega, &residual, nullptr, nullptr) &&
-               residual.lpNorm<Eigen::Infinity>() <= continuation.newton_tolerance;
+    Vector u = x_pd + offset * std::max(1.0, x_pd.norm()) * v;
+    double omega = omega_pd;
+    if (!SolveOnHyperplane(problem, normal, &u, &omega, continuation) ||
+        (period_one.FlowTo(u, omega, 1.0, 0.0).end - u).norm() < 1e-6) {
+      continue;
+    }
+    continuation.direction = -1;
+    down = Continue(problem, u, omega, continuation);
+    continuation.direction = +1;
+    up = Continue(problem, u, omega, continuation);
+    switched = down.points.size() >= 2 && up.points.size() >= 2;
     if (switched) break;
   }
   if (!switched) {
@@ -287,28 +291,22 @@ FrequencyResponse HertzPeriodDoubledBranch(double sigma, double zeta, const Resp
   const auto summarize = [&](const BranchPoint& p) {
     return SummaryOf(model, problem.Analyse(p.u, p.lambda));
   };
-  std::vector<BranchPoint> points;
+  // One list: the downward run reversed, then the upward one from its second point. An event
+  // between points i and i + 1 of the downward run lies between N-2-i and N-1-i of the list.
   Branch both;
-  for (const int direction : {-1, +1}) {
-    continuation.direction = direction;
-    const Branch run = Continue(problem, u, omega, continuation);
-    if (direction < 0) {
-      points.assign(run.points.rbegin(), run.points.rend());
-      both = run;
-      // Reversed: an event between points i and i + 1 of the run lies between N-2-i and N-1-i.
-      const int count = static_cast<int>(run.points.size());
-      for (Event& e : both.events) e.after_point = count - 2 - e.after_point;
-    } else {
-      points.insert(points.end(), run.points.begin() + (run.points.empty() ? 0 : 1), run.points.end());
-      for (Event e : run.events) {
-        e.after_point += static_cast<int>(both.points.size()) - 1;
-        both.events.push_back(e);
-      }
-      response.summary = run.summary;
-      if (!both.summary.ok()) response.summary = both.summary;
-    }
+  const int count = static_cast<int>(down.points.size());
+  both.points.assign(down.points.rbegin(), down.points.rend());
+  for (Event e : down.events) {
+    e.after_point = count - 2 - e.after_point;
+    both.events.push_back(e);
   }
-  both.points = points;
+  both.points.insert(both.points.end(), up.points.begin() + 1, up.points.end());
+  for (Event e : up.events) {
+    e.after_point += count - 1;
+    both.events.push_back(e);
+  }
+  response.summary = down.summary.ok() ? up.summary : down.summary;
+  const std::vector<BranchPoint>& points = both.points;
   for (const BranchPoint& p : points) {
     ResponsePoint point = BasePoint(p, summarize(p));
     if (options.stability) AddShootingStability(problem, p.u, p.lambda, &point);
