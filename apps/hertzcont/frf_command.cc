@@ -150,6 +150,8 @@ class FrfCommand final : public ResponseCommandBase {
     sub->add_option("--omega-min", omega_min_, "start of the frequency range")->capture_default_str();
     sub->add_option("--omega-max", omega_max_, "end of the frequency range")->capture_default_str();
     sub->add_flag("--no-stability", no_stability_, "skip Hill's method (faster)");
+    sub->add_flag("--period-doubled", period_doubled_,
+                  "with --method shooting: also trace the period-2 orbits born at each period doubling");
     sub->add_option("--max-step", max_step_, "largest arclength step (smaller: a smoother curve)")
         ->capture_default_str();
     sub->add_option("--csv", csv_, "write the points to FILE ('-' for stdout)");
@@ -169,6 +171,10 @@ class FrfCommand final : public ResponseCommandBase {
     RequireOption(std::isfinite(omega_max_) && omega_max_ > omega_min_, "--omega-max", omega_max_,
                   "be > --omega-min = " + Num(omega_min_, 17));
     if (plot_) RequirePlotPath(*plot_);
+    if (period_doubled_ && (method_ != "shooting" || no_stability_)) {
+      throw std::invalid_argument(
+          "--period-doubled needs --method shooting and the stability analysis (no --no-stability)");
+    }
     FrequencyResponseOptions options = Options(omega_min_, omega_max_);
     options.stability = !no_stability_;
     RequireOption(max_step_ > 0.0 && max_step_ <= 1.0, "--max-step", max_step_, "lie in (0, 1]");
@@ -177,6 +183,17 @@ class FrfCommand final : public ResponseCommandBase {
     Progress progress(StderrIsTerminal() && !json_);
     const FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
     if (!r.ok()) throw NotConverged(r.summary.BriefReport());
+    std::vector<FrequencyResponse> doubled;
+    if (period_doubled_) {
+      for (const ResponseEvent& e : r.events) {
+        if (e.type != "period-doubling") continue;
+        doubled.push_back(HertzPeriodDoubledBranch(sigma, zeta, e, options));
+        if (!doubled.back().ok()) {
+          throw NotConverged("the period-2 branch at omega = " + Num(e.omega, 17) + ": " +
+                             doubled.back().summary.BriefReport());
+        }
+      }
+    }
 
     if (csv_) {
       if (*csv_ == "-") {
@@ -194,31 +211,42 @@ class FrfCommand final : public ResponseCommandBase {
       PlotFrequencyResponse(r, plot, *plot_);
     }
     if (json_) {
-      PrintJson(Json(r, scales, rig));
+      nlohmann::json document = Json(r, scales, rig);
+      if (period_doubled_) {
+        nlohmann::json branches = nlohmann::json::array();
+        size_t next = 0;
+        for (const ResponseEvent& e : r.events) {
+          if (e.type != "period-doubling") continue;
+          const FrequencyResponse& b = doubled[next++];
+          nlohmann::json points = nlohmann::json::array();
+          for (const ResponsePoint& p : b.points) points.push_back(PointJson(p, b, scales));
+          branches.push_back({{"born_at", e.omega}, {"period", 2}, {"points", points},
+                              {"summary", b.summary.BriefReport()}});
+        }
+        document["period_doubled_branches"] = branches;
+      }
+      PrintJson(document);
       return kExitOk;
     }
     if (csv_ && *csv_ == "-") return kExitOk;
     PrintText(r, scales);
+    for (const FrequencyResponse& b : doubled) {
+      std::cout << "\nPeriod-2 orbits (shooting over two forcing periods; multipliers of the two-period map):\n";
+      std::vector<std::vector<std::string>> rows{{"omega", "f [Hz]", "eta_min", "eta_max", "ft_rms", "stable"}};
+      for (const ResponsePoint& p : b.points) {
+        rows.push_back({Num(p.omega, 10), Num(scales.FrequencyHz(p.omega), 8), Num(p.orbit.eta_min, 8),
+                        Num(p.orbit.eta_max, 8), Num(p.orbit.ft_rms, 8), p.stable ? "yes" : "no"});
+      }
+      PrintTable(rows);
+      std::cout << b.summary.BriefReport() << "\n";
+    }
     return kExitOk;
   }
 
  private:
   nlohmann::json Json(const FrequencyResponse& r, const RigScales& scales, const PhysicalRig& rig) const {
     nlohmann::json points = nlohmann::json::array();
-    for (const ResponsePoint& p : r.points) {
-      nlohmann::json j = OrbitJson(p.orbit);
-      j["omega"] = p.omega;
-      j["sigma"] = r.sigma;
-      j["zeta"] = r.zeta;
-      j["frequency_hz"] = scales.FrequencyHz(p.omega);
-      j["ft_rms_n"] = scales.Load(p.orbit.ft_rms);
-      j["contact_loss"] = p.contact_loss;
-      if (!p.multipliers.empty()) {
-        j["stable"] = p.stable;
-        j["multipliers"] = MultipliersJson(p.multipliers);
-      }
-      points.push_back(j);
-    }
+    for (const ResponsePoint& p : r.points) points.push_back(PointJson(p, r, scales));
     nlohmann::json folds = nlohmann::json::array(), grazing = nlohmann::json::array(),
                    events = nlohmann::json::array();
     for (const auto& e : r.folds) folds.push_back(EventJson(e, scales));
@@ -268,8 +296,25 @@ class FrfCommand final : public ResponseCommandBase {
     }
   }
 
+  static nlohmann::json PointJson(const ResponsePoint& p, const FrequencyResponse& r,
+                                  const RigScales& scales) {
+    nlohmann::json j = OrbitJson(p.orbit);
+    j["omega"] = p.omega;
+    j["sigma"] = r.sigma;
+    j["zeta"] = r.zeta;
+    j["frequency_hz"] = scales.FrequencyHz(p.omega);
+    j["ft_rms_n"] = scales.Load(p.orbit.ft_rms);
+    j["contact_loss"] = p.contact_loss;
+    if (!p.multipliers.empty()) {
+      j["stable"] = p.stable;
+      j["multipliers"] = MultipliersJson(p.multipliers);
+    }
+    return j;
+  }
+
   double omega_min_{0.85}, omega_max_{1.1};
   bool no_stability_{false};
+  bool period_doubled_{false};
   double max_step_{0.1};
   std::optional<std::string> csv_, plot_;
   std::string plot_quantity_{"load"};

@@ -83,6 +83,8 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"frf --harmonics 0", "--harmonics = 0"},
       {"frf --plot curve.pdf", "curve.pdf"},
       {"frf --method collocation", "collocation"},
+      {"frf --period-doubled", "--period-doubled"},
+      {"frf --method shooting --no-stability --period-doubled", "--period-doubled"},
       {"jumps --sigma-min 0.01", "--sigma-max"},
       {"jumps --sigma-min 0.02 --sigma-max 0.01", "--sigma-max = 0.01"},
       {"jumps --sigma-min -0.01 --sigma-max 0.01", "--sigma-min = -0.01"},
@@ -263,6 +265,29 @@ TEST(Cli, ContactLossGivesSigmaStarTheBoundaryAndAPlot) {
   // Both are HB at the default truncation: sigma_star to ~1e-9 relative (bench_contact_loss).
   EXPECT_NEAR(by_radius[1]["sigma_star"].get<double>(), embedded["sigma_star"].get<double>(), 1e-10);
   EXPECT_NEAR(by_radius[1]["forcing_star_n"].get<double>(), embedded["forcing_star_n"].get<double>(), 1e-8);
+}
+
+TEST(Cli, FrfFollowsThePeriodTwoOrbitsOfThe1To2Tongue) {
+  // tests/periodic/shooting_test.cc checks these branches against CVODE; here the CLI carries
+  // them: one per period doubling, the subcritical one unstable, the supercritical one stable.
+  const Result r = RunCli("frf --sigma 0.6 --zeta 0.01 --omega-min 1.9 --omega-max 2.1 "
+                          "--method shooting --max-step 0.02 --period-doubled --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  std::vector<double> doublings;
+  for (const auto& e : j["events"]) {
+    if (e["type"] == "period-doubling") doublings.push_back(e["omega"].get<double>());
+  }
+  ASSERT_EQ(doublings.size(), 2u);
+  const auto& branches = j["period_doubled_branches"];
+  ASSERT_EQ(branches.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(branches[i]["born_at"].get<double>(), doublings[i]);
+    ASSERT_GE(branches[i]["points"].size(), 10u);
+    for (const auto& p : branches[i]["points"]) {
+      EXPECT_EQ(p["stable"].get<bool>(), i == 1) << p["omega"];
+    }
+  }
 }
 
 TEST(Cli, FrfJsonCsvAndPlot) {
