@@ -208,6 +208,7 @@ class FrfCommand final : public ResponseCommandBase {
       PlotOptions plot;
       plot.quantity = plot_quantity_ == "load" ? PlotQuantity::kLoadRms : PlotQuantity::kAmplitude;
       plot.rig = scales;
+      for (const FrequencyResponse& b : doubled) plot.period_doubled.push_back(&b);
       PlotFrequencyResponse(r, plot, *plot_);
     }
     if (json_) {

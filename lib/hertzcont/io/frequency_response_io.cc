@@ -61,26 +61,33 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   const std::string title = options.title.empty() ? parameters : options.title;
   script << "set title \"" << title << "\"\n";
   // Stable and unstable runs become separate blocks (blank-line separated) of two data sets.
-  std::ostringstream stable, unstable, folds, grazing, doubling;
+  std::ostringstream stable, unstable, folds, grazing, doubling, stable2, unstable2;
   bool any_stability = false;
-  for (size_t i = 0; i < r.points.size(); ++i) {
-    const ResponsePoint& p = r.points[i];
-    any_stability = any_stability || !p.multipliers.empty();
-    const bool is_stable = p.multipliers.empty() || p.stable;
-    const std::string row = Full(p.omega) + " " + Full(Quantity(p.orbit, options.quantity)) + "\n";
-    (is_stable ? stable : unstable) << row;
-    if (i + 1 < r.points.size()) {
-      const ResponsePoint& next = r.points[i + 1];
-      const bool next_stable = next.multipliers.empty() || next.stable;
-      if (next_stable != is_stable) {
-        // Join the two runs at their common end so the curve has no gap.
-        const std::string join =
-            Full(next.omega) + " " + Full(Quantity(next.orbit, options.quantity)) + "\n";
-        (is_stable ? stable : unstable) << join << "\n";
-        (next_stable ? stable : unstable) << row;
+  const auto split = [&](const FrequencyResponse& branch, std::ostringstream& solid,
+                         std::ostringstream& dashed) {
+    for (size_t i = 0; i < branch.points.size(); ++i) {
+      const ResponsePoint& p = branch.points[i];
+      any_stability = any_stability || !p.multipliers.empty();
+      const bool is_stable = p.multipliers.empty() || p.stable;
+      const std::string row = Full(p.omega) + " " + Full(Quantity(p.orbit, options.quantity)) + "\n";
+      (is_stable ? solid : dashed) << row;
+      if (i + 1 < branch.points.size()) {
+        const ResponsePoint& next = branch.points[i + 1];
+        const bool next_stable = next.multipliers.empty() || next.stable;
+        if (next_stable != is_stable) {
+          // Join the two runs at their common end so the curve has no gap.
+          const std::string join =
+              Full(next.omega) + " " + Full(Quantity(next.orbit, options.quantity)) + "\n";
+          (is_stable ? solid : dashed) << join << "\n";
+          (next_stable ? solid : dashed) << row;
+        }
       }
     }
-  }
+    solid << "\n";
+    dashed << "\n";
+  };
+  split(r, stable, unstable);
+  for (const FrequencyResponse* branch : options.period_doubled) split(*branch, stable2, unstable2);
   for (const ResponseEvent& f : r.folds) {
     folds << Full(f.omega) << " " << Full(Quantity(f.orbit, options.quantity)) << " \"jump "
           << f.jump << "\"\n";
@@ -98,6 +105,8 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   }
   script << "$grazing << EOD\n" << grazing.str() << "\nEOD\n";
   script << "$doubling << EOD\n" << doubling.str() << "\nEOD\n";
+  script << "$stable2 << EOD\n" << stable2.str() << "\nEOD\n";
+  script << "$unstable2 << EOD\n" << unstable2.str() << "\nEOD\n";
   script << "plot $stable with lines lw 2 lc rgb '#1f4e99' title '"
          << (any_stability ? "stable" : "branch") << "'";
   if (!unstable.str().empty()) {
@@ -110,6 +119,12 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   if (!r.grazing.empty()) {
     script << ", $grazing using 1:2 with points pt 6 ps 2 lw 2 lc rgb '#e67e22' title "
               "'grazing (contact loss)'";
+  }
+  if (stable2.str().find_first_not_of('\n') != std::string::npos) {
+    script << ", $stable2 with lines lw 2 lc rgb '#8e44ad' title 'period-2 orbits, stable'";
+  }
+  if (unstable2.str().find_first_not_of('\n') != std::string::npos) {
+    script << ", $unstable2 with lines lw 2 dt 2 lc rgb '#8e44ad' title 'period-2 orbits, unstable'";
   }
   if (!doubling.str().empty()) {
     script << ", $doubling using 1:2 with points pt 5 ps 1.5 lc rgb '#8e44ad' title "

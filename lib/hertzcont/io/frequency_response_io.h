@@ -3,6 +3,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "hertzcont/model/physical_rig.h"
 #include "hertzcont/periodic/frequency_response.h"
@@ -21,6 +22,8 @@ struct PlotOptions {
   PlotQuantity quantity{PlotQuantity::kLoadRms};
   std::optional<RigScales> rig;  ///< adds the frequency in Hz to the axis label
   std::string title;
+  /// Period-2 branches (HertzPeriodDoubledBranch) drawn with the curve; not owned.
+  std::vector<const FrequencyResponse*> period_doubled;
 };
 
 /// Renders the curve with gnuplot into path (.png or .svg): stable parts solid, unstable
