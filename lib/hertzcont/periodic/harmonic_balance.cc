@@ -413,6 +413,7 @@ bool HarmonicBalance::LeastGapAt(const Vector& u, double /*omega*/, double /*sca
   int contact = 0;
   *gap = MinGap(u, &phi, &contact);
   if (!std::isfinite(*gap)) return false;
+  if (gradient_u == nullptr) return true;
   // Envelope theorem: at the minimum d gap / d phi = 0, so the gradient is the gap's gradient
   // at the located phase. The series is in phase, hence no dependence on omega or the scale.
   Vector q(n_), gaps;

@@ -222,6 +222,7 @@ bool Shooting::LeastGapAt(const Vector& u, double omega, double scale, double* g
   Matrix grad;
   model_.Gaps(Vector::Constant(1, r.q0_min), &gaps, &grad);
   *gap = gaps[0];
+  if (gradient_u == nullptr) return true;  // the gap alone: no integration to the minimum
   // Envelope theorem: q0' = 0 at the minimum, so d gap = grad(gap) dq0(tau_min) at fixed tau.
   // A minimum at the period's start is reached at tau = 0, where dq0/dx0 is the identity row.
   Matrix state_gradient = Matrix::Identity(2 * n_, 2 * n_);

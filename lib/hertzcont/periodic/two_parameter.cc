@@ -23,7 +23,10 @@ bool GrazingSystem::Evaluate(const Vector& z, double lambda, Vector* residual,
   }
   double gap = 0.0;
   Vector gap_u, gap_p;
-  if (!orbit_.LeastGapAt(u, omega, lambda, &gap, &gap_u, &gap_p)) return false;
+  if (!orbit_.LeastGapAt(u, omega, lambda, &gap, jacobians ? &gap_u : nullptr,
+                         jacobians ? &gap_p : nullptr)) {
+    return false;
+  }
   if (residual != nullptr) {
     residual->resize(n + 1);
     *residual << g, gap;
@@ -60,8 +63,8 @@ FoldSystem::FoldSystem(TwoParameterPeriodic& orbit, const Vector& null_vector, c
                       z0.size() == orbit.num_unknowns() + 1,
                   "FoldSystem: the null vector or start does not match the orbit's unknowns");
   double gap = 0.0;
-  Vector gu, gp;
-  has_gap_ = orbit.LeastGapAt(z0.head(z0.size() - 1), z0[z0.size() - 1], sigma0, &gap, &gu, &gp);
+  has_gap_ = orbit.LeastGapAt(z0.head(z0.size() - 1), z0[z0.size() - 1], sigma0, &gap, nullptr,
+                              nullptr);
   // Left and right null vectors are close to each other only for symmetric Jacobians; the
   // right one serves for both at the start, and Adapt() replaces b by the left one.
   c_ = null_vector.normalized();
@@ -141,8 +144,9 @@ void FoldSystem::Monitors(const Vector& z, double lambda, Vector* values) const 
   values->resize(num_monitors());
   if (!has_gap_) return;
   double gap = NAN;
-  Vector gu, gp;
-  if (!orbit_.LeastGapAt(z.head(z.size() - 1), z[z.size() - 1], lambda, &gap, &gu, &gp)) gap = NAN;
+  if (!orbit_.LeastGapAt(z.head(z.size() - 1), z[z.size() - 1], lambda, &gap, nullptr, nullptr)) {
+    gap = NAN;
+  }
   (*values)[0] = gap;
 }
 

@@ -17,8 +17,9 @@ class TwoParameterPeriodic {
   /// G, dG/du (n x n) and dG/d(omega, scale) (n x 2), each where non-null.
   virtual bool EvaluateAt(const Vector& u, double omega, double scale, Vector* residual,
                           Matrix* jacobian_u, Matrix* jacobian_p) const = 0;
-  /// The smallest gap over the orbit, with its gradient in u and in (omega, scale). False when
-  /// the model has no contact or the orbit cannot be computed.
+  /// The smallest gap over the orbit, with its gradient in u and in (omega, scale) where the
+  /// gradient pointers are non-null (both or neither). False when the model has no contact or
+  /// the orbit cannot be computed.
   virtual bool LeastGapAt(const Vector& u, double omega, double scale, double* gap,
                           Vector* gradient_u, Vector* gradient_p) const = 0;
   /// May refine the discretisation at an accepted point (true when it changed n).
