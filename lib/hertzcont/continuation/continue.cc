@@ -72,11 +72,13 @@ struct NewtonMonitor {
   }
 };
 
+// A non-finite Jacobian needs no O(n^2) check here: it makes the Newton step (or the tangent)
+// non-finite, which the corrector treats as divergence.
 bool Evaluate(const ContinuationProblem& problem, Workspace& ws, const Vector& y) {
   ++ws.evaluations;
   const int n = ws.n;
   return problem.Evaluate(y.head(n), y[n], &ws.residual, &ws.jacobian, &ws.jacobian_lambda) &&
-         ws.residual.allFinite() && ws.jacobian.allFinite() && ws.jacobian_lambda.allFinite();
+         ws.residual.allFinite() && ws.jacobian_lambda.allFinite();
 }
 
 void FillBordered(Workspace& ws, const Vector& border) {
@@ -194,16 +196,22 @@ template <typename G>
 bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance, double* root,
               double* bracket, double value_tolerance = 0.0) {
   int side = 0;
+  double previous = INFINITY;
   for (int iteration = 0; iteration < 80; ++iteration) {
     double s = (a * gb - b * ga) / (gb - ga);
     if (!(s > a && s < b)) s = 0.5 * (a + b);
     double gs;
     if (!g(s, &gs)) return false;
-    if (std::abs(gs) <= value_tolerance || b - a < tolerance) {
+    // g's own noise (the corrector's tolerance) can stall the estimates while the far end of
+    // the bracket stays put: estimates that no longer move (far below the tolerance, since a
+    // slowly converging sequence also takes small steps) are as good as it gets.
+    if (std::abs(gs) <= value_tolerance || b - a < tolerance ||
+        std::abs(s - previous) < 1e-3 * tolerance) {
       *root = s;
       *bracket = b - a;
       return true;
     }
+    previous = s;
     if ((gs < 0.0) == (ga < 0.0)) {
       a = s;
       ga = gs;
@@ -244,25 +252,37 @@ EventType TypeOf(MonitorKind kind) {
   return EventType::kOther;
 }
 
+// Sign changes between points a and b of the tangent's lambda component (folds: -1) and of
+// each monitor (its index), with the values at both ends. The values are those of the points'
+// own discretisations, which need not be the same.
+std::vector<std::pair<int, std::pair<double, double>>> SignChanges(
+    const ContinuationOptions& options, const BranchPoint& a, const BranchPoint& b) {
+  std::vector<std::pair<int, std::pair<double, double>>> changes;
+  const double a_lambda = a.tangent[a.tangent.size() - 1];
+  const double b_lambda = b.tangent[b.tangent.size() - 1];
+  if (options.locate_folds && a_lambda * b_lambda < 0.0) changes.push_back({-1, {a_lambda, b_lambda}});
+  for (int i = 0; i < a.monitors.size() && i < b.monitors.size(); ++i) {
+    if (a.monitors[i] * b.monitors[i] < 0.0) changes.push_back({i, {a.monitors[i], b.monitors[i]}});
+  }
+  return changes;
+}
+
 // Locates the sign changes of the tangent's lambda component (folds) and of each monitor
-// between points a and b (b at arclength h from a along ta).
+// between points a and b (b at arclength h from a along ta), both on the current
+// discretisation.
 void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
                   const ContinuationOptions& options, const BranchPoint& a, const BranchPoint& b,
                   double h, int index, std::vector<Event>* events) {
   const Vector yb = Stack(b.u, b.lambda);
   const Segment segment{problem, ws, options, Stack(a.u, a.lambda), a.tangent, &yb, &b.tangent, h};
   const int n = static_cast<int>(a.u.size());
-  std::vector<std::pair<int, std::pair<double, double>>> changes;  // (monitor or -1, values)
-  if (options.locate_folds && a.tangent[n] * b.tangent[n] < 0.0) {
-    changes.push_back({-1, {a.tangent[n], b.tangent[n]}});
-  }
-  for (int i = 0; i < a.monitors.size() && i < b.monitors.size(); ++i) {
-    if (a.monitors[i] * b.monitors[i] < 0.0) changes.push_back({i, {a.monitors[i], b.monitors[i]}});
-  }
-  for (const auto& [which, values] : changes) {
+  for (const auto& [which, values] : SignChanges(options, a, b)) {
     Vector y, t;
+    double last_s = NAN;  // the root is usually the last point evaluated: no re-correction
     const auto g = [&](double s, double* value) {
-      if (!segment.At(s, &y, which < 0 ? &t : nullptr)) return false;
+      last_s = NAN;
+      if (!segment.At(s, &y, &t)) return false;
+      last_s = s;
       *value = which < 0 ? t[n] : MonitorsAt(problem, y)[which];
       return true;
     };
@@ -278,7 +298,7 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     event.after_point = index;
     event.located = found;
     event.bracket = bracket;
-    if (segment.At(root, &y, &t)) {
+    if (root == last_s || segment.At(root, &y, &t)) {
       event.point = MakePoint(problem, y, t, 0);
       if (which < 0) event.located = event.located || std::abs(t[n]) <= options.fold_tangent_tolerance;
     } else {
@@ -452,27 +472,30 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     double h_used = h;
     if (beyond) {
       const double bound = lambda_new > options.lambda_max ? options.lambda_max : options.lambda_min;
-      const Segment segment{problem, ws, options, y, t};
-      Vector yb;
-      const auto g = [&](double s, double* value) {
-        if (!segment.At(s, &yb, nullptr)) return false;
-        *value = yb[ws.n] - bound;
-        return true;
-      };
-      double s_bound = h, bracket = h;
-      FindRoot(g, 0.0, y[ws.n] - bound, h, lambda_new - bound, 1e-3 * options.event_tolerance,
-               &s_bound, &bracket);
-      Vector ub = (y + s_bound * t).head(ws.n);
-      if (segment.At(s_bound, &yb, nullptr)) ub = yb.head(ws.n);
-      if (!SolveAtFixedLambda(problem, bound, &ub, options, &iterations) ||
-          !Tangent(problem, ws, Stack(ub, bound), t, &t_new)) {
+      // Both ends and tangents are known: the Hermite interpolant's crossing of the bound is
+      // a predictor good to the step's fourth order, corrected on the hyperplane lambda = bound.
+      const Vector y_far = y_new, t_far = t_new;
+      const Segment segment{problem, ws, options, y, t, &y_far, &t_far, h};
+      double lo = 0.0, hi = h;
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        ((segment.Predictor(mid)[ws.n] - bound) * (y[ws.n] - bound) > 0.0 ? lo : hi) = mid;
+      }
+      const double s_bound = 0.5 * (lo + hi);
+      Vector pred = segment.Predictor(s_bound);
+      pred[ws.n] = bound;
+      const Vector normal = Vector::Unit(ws.n + 1, ws.n);
+      if (!Correct(problem, ws, normal, pred, options, &y_new, &iterations) ||
+          !TangentFromLastFactorisation(ws, &t_new)) {
         // The branch does leave the window in this step; only the landing exactly on the
         // bound failed (it may be a fold there, or noise): the points so far stand.
         return finish(ContinuationTermination::kReachedBoundary,
                       "left the window within a step of the last point; could not land on the "
                       "bound lambda = " + FormatValue(bound));
       }
-      y_new = Stack(ub, bound);
+      if (t_new.dot(t) < 0.0) t_new = -t_new;
+      y_new[ws.n] = bound;  // exact, not to rounding
+      summary.newton_iterations += iterations;
       h_used = s_bound;
     }
     BranchPoint point = MakePoint(problem, y_new, t_new, iterations);
@@ -487,7 +510,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       Vector yc, tc;
       int carried_iterations = 0;
       if (!Correct(problem, ws, tangent, guess, options, &yc, &carried_iterations) ||
-          !Tangent(problem, ws, yc, tangent, &tc)) {
+          !TangentFromLastFactorisation(ws, &tc)) {
         return false;
       }
       *p = MakePoint(problem, yc, tc, carried_iterations);
@@ -520,7 +543,9 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     }
     bool retried = false;
     const size_t events_before = branch.events.size();
-    if (options.locate_events) {
+    // Most steps contain no event: the start point need not then be carried to a refined
+    // discretisation.
+    if (options.locate_events && !SignChanges(options, branch.points.back(), point).empty()) {
       // Events are located at the end point's discretisation; if an event itself needs a
       // finer one (a fold or grazing orbit may be the hardest point of the segment), refine
       // and locate again.

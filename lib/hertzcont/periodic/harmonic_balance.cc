@@ -30,9 +30,8 @@ struct HarmonicBalance::Work {
   Matrix q, dq_dphi, f, df_dq, df_dv;  // n x N (df_*: n*n x N, row d*n + l)
   Vector qj, vj, fj;
   Matrix dq, dv;
-  Matrix block, velocity_block;  // m x m scratch for one (d, l) block
-  Matrix velocity_jacobian;      // n m x n m: T(df/dv) blocks without D (for Hill's method)
-  std::vector<double> re, im;  // tabulated spectrum of one Jacobian block, indices -2H..2H
+  // Tabulated spectra of one (d, l) block of df/dq (re, im) and df/dv (vre, vim), -2H..2H.
+  std::vector<double> re, im, vre, vim;
 
   void Resize(int dofs, int harmonics, int n_samples) {
     n = dofs;
@@ -48,11 +47,7 @@ struct HarmonicBalance::Work {
     fj.resize(n);
     dq.resize(n, n);
     dv.resize(n, n);
-    block.resize(m, m);
-    velocity_block.resize(m, m);
-    velocity_jacobian.resize(n * m, n * m);
-    re.resize(static_cast<size_t>(4 * harmonics + 1));
-    im.resize(static_cast<size_t>(4 * harmonics + 1));
+    for (auto* table : {&re, &im, &vre, &vim}) table->resize(static_cast<size_t>(4 * harmonics + 1));
   }
 };
 
@@ -188,7 +183,7 @@ bool HarmonicBalance::EvaluateAt(const Vector& u, double omega, double scale, Ve
 
 bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
                                     Vector* residual, Matrix* jacobian_u, Vector* d_omega,
-                                    Vector* d_scale) const {
+                                    Vector* d_scale, Matrix* velocity_jacobian) const {
   Work& w = *work_;
   const int m = w.m;
   const int size = n_ * m;
@@ -260,14 +255,15 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
   }
 
   if (jacobian_u != nullptr) {
-    jacobian_u->setZero(size, size);
+    jacobian_u->resize(size, size);
+    if (velocity_jacobian != nullptr) velocity_jacobian->resize(size, size);
     const int n_samples = samples_;
     // The discrete Galerkin projection of s(phi) x(phi) is linear in x with a Toeplitz-plus-
-    // Hankel matrix in the spectrum of s: exact derivative of the AFT residual, aliasing
-    // included (docs/theory.md). The spectrum is tabulated for indices -2H..2H first
-    // (periodic in N, Hermitian), so the O(H^2) fill does no index arithmetic.
+    // Hankel matrix T(s) in the spectrum of s: exact derivative of the AFT residual, aliasing
+    // included (docs/theory.md). Spectra are tabulated for indices -2H..2H first (periodic
+    // in N, Hermitian), so the O(H^2) fill does no index arithmetic.
     const int span = 2 * harmonics_;
-    const auto fill_block = [&](const Matrix& samples_of_s, int row, Matrix* t) {
+    const auto tabulate = [&](const Matrix& samples_of_s, int row, double* re, double* im) {
       for (int j = 0; j < n_samples; ++j) real[static_cast<size_t>(j)] = samples_of_s(row, j);
       fft.Forward();
       for (int index = -span; index <= span; ++index) {
@@ -276,45 +272,62 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
         const std::complex<double> value =
             mm <= n_samples / 2 ? spectrum[static_cast<size_t>(mm)]
                                 : std::conj(spectrum[static_cast<size_t>(n_samples - mm)]);
-        w.re[static_cast<size_t>(index + span)] = value.real() * inv_n;
-        w.im[static_cast<size_t>(index + span)] = value.imag() * inv_n;
-      }
-      const double* re = w.re.data() + span;  // re[m] = Re S_m, m in [-2H, 2H]
-      const double* im = w.im.data() + span;
-      Matrix& tb = *t;
-      tb(0, 0) = re[0];
-      for (int l = 1; l <= harmonics_; ++l) {
-        tb(0, A(l)) = re[l];
-        tb(0, B(l)) = -im[l];
-      }
-      for (int k = 1; k <= harmonics_; ++k) {
-        tb(A(k), 0) = 2.0 * re[k];
-        tb(B(k), 0) = -2.0 * im[k];
-        for (int l = 1; l <= harmonics_; ++l) {
-          tb(A(k), A(l)) = re[k - l] + re[k + l];
-          tb(A(k), B(l)) = -im[k + l] - im[l - k];
-          tb(B(k), A(l)) = -im[k + l] - im[k - l];
-          tb(B(k), B(l)) = re[k - l] - re[k + l];
-        }
+        re[index + span] = value.real() * inv_n;
+        im[index + span] = value.imag() * inv_n;
       }
     };
+    const int h = harmonics_;
     for (int d = 0; d < n_; ++d) {
       for (int l = 0; l < n_; ++l) {
         const int row = d * n_ + l;
-        auto target = jacobian_u->block(d * m, l * m, m, m);
-        fill_block(w.df_dq, row, &w.block);
-        target = w.block;
-        fill_block(w.df_dv, row, &w.velocity_block);
-        w.velocity_jacobian.block(d * m, l * m, m, m) = w.velocity_block;
-        // v = omega D x with D (a_k, b_k) = (k b_k, -k a_k).
-        for (int k = 1; k <= harmonics_; ++k) {
-          target.col(A(k)) -= omega * k * w.velocity_block.col(B(k));
-          target.col(B(k)) += omega * k * w.velocity_block.col(A(k));
-        }
+        tabulate(w.df_dq, row, w.re.data(), w.im.data());
+        tabulate(w.df_dv, row, w.vre.data(), w.vim.data());
+        const double* sr = w.re.data() + span;  // sr[i] = Re S_i, i in [-2H, 2H]; S = df/dq
+        const double* si = w.im.data() + span;
+        const double* vr = w.vre.data() + span;  // the same for V = df/dv
+        const double* vi = w.vim.data() + span;
         const double mass = mass_(d, l);
-        for (int k = 1; k <= harmonics_; ++k) {
-          target(A(k), A(k)) -= omega * omega * k * k * mass;
-          target(B(k), B(k)) -= omega * omega * k * k * mass;
+        // J = T(S) + omega T(V) D - omega^2 k^2 M, with v = omega D x, D (a_k, b_k) =
+        // (k b_k, -k a_k): column A(c) takes -omega c T(V) column B(c), column B(c) takes
+        // +omega c T(V) column A(c). One pass, column by column (Eigen is column-major).
+        auto block = jacobian_u->block(d * m, l * m, m, m);
+        double* col0 = &block(0, 0);
+        col0[0] = sr[0];
+        for (int k = 1; k <= h; ++k) {
+          col0[A(k)] = 2.0 * sr[k];
+          col0[B(k)] = -2.0 * si[k];
+        }
+        for (int c = 1; c <= h; ++c) {
+          double* ca = &block(0, A(c));
+          double* cb = &block(0, B(c));
+          const double wc = omega * c;
+          ca[0] = sr[c] + wc * vi[c];
+          cb[0] = -si[c] + wc * vr[c];
+          for (int k = 1; k <= h; ++k) {
+            ca[A(k)] = sr[k - c] + sr[k + c] + wc * (vi[k + c] + vi[c - k]);
+            ca[B(k)] = -si[k + c] - si[k - c] - wc * (vr[k - c] - vr[k + c]);
+            cb[A(k)] = -si[k + c] - si[c - k] + wc * (vr[k - c] + vr[k + c]);
+            cb[B(k)] = sr[k - c] - sr[k + c] - wc * (vi[k + c] + vi[k - c]);
+          }
+          ca[A(c)] -= omega * omega * c * c * mass;
+          cb[B(c)] -= omega * omega * c * c * mass;
+        }
+        if (velocity_jacobian == nullptr) continue;
+        auto t = velocity_jacobian->block(d * m, l * m, m, m);
+        t(0, 0) = vr[0];
+        for (int k = 1; k <= h; ++k) {
+          t(A(k), 0) = 2.0 * vr[k];
+          t(B(k), 0) = -2.0 * vi[k];
+        }
+        for (int c = 1; c <= h; ++c) {
+          t(0, A(c)) = vr[c];
+          t(0, B(c)) = -vi[c];
+          for (int k = 1; k <= h; ++k) {
+            t(A(k), A(c)) = vr[k - c] + vr[k + c];
+            t(B(k), A(c)) = -vi[k + c] - vi[k - c];
+            t(A(k), B(c)) = -vi[k + c] - vi[c - k];
+            t(B(k), B(c)) = vr[k - c] - vr[k + c];
+          }
         }
       }
     }
@@ -323,13 +336,55 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
   return true;
 }
 
+namespace {
+
+// q, dq/dphi and d2q/dphi2 of one degree of freedom's series (coefficients c) at phi.
+// cos(k phi) and sin(k phi) come by rotation, one sincos per call instead of one per
+// harmonic: the extrema and the least gap are located by Newton on the series at every point,
+// where the sincos calls had been a tenth of the whole curve's time. The rotation's rounding
+// (about k ulp) is far below any truncation error.
+// (Written out in doubles: std::complex's operator* goes through __muldc3 for its NaN rules.)
+struct Rotation {
+  double cos_step, sin_step, c, s;  // (c, s) = (cos k phi, sin k phi), starting at k = 1
+  explicit Rotation(double phi)
+      : cos_step(std::cos(phi)), sin_step(std::sin(phi)), c(cos_step), s(sin_step) {}
+  void Next() {
+    const double c_next = c * cos_step - s * sin_step;
+    s = s * cos_step + c * sin_step;
+    c = c_next;
+  }
+};
+
+void SeriesJet(const double* c, int harmonics, double phi, double jet[3]) {
+  Rotation e(phi);
+  double v = c[0], d1 = 0.0, d2 = 0.0;
+  for (int k = 1; k <= harmonics; ++k, e.Next()) {
+    const double a = c[A(k)], b = c[B(k)], ck = e.c, sk = e.s;
+    v += a * ck + b * sk;
+    d1 += k * (b * ck - a * sk);
+    d2 -= k * k * (a * ck + b * sk);
+  }
+  jet[0] = v;
+  jet[1] = d1;
+  jet[2] = d2;
+}
+
+}  // namespace
+
 double HarmonicBalance::SeriesValue(const Vector& u, int dof, double phi, int derivative) const {
   const int m = 2 * harmonics_ + 1;
   const double* c = u.data() + dof * m;
-  double value = derivative == 0 ? c[0] : 0.0;
-  for (int k = 1; k <= harmonics_; ++k) {
-    const double ck = std::cos(k * phi), sk = std::sin(k * phi);
-    const double kp = std::pow(static_cast<double>(k), derivative);
+  if (derivative <= 2) {
+    double jet[3];
+    SeriesJet(c, harmonics_, phi, jet);
+    return jet[derivative];
+  }
+  double value = 0.0;
+  Rotation e(phi);
+  for (int k = 1; k <= harmonics_; ++k, e.Next()) {
+    const double ck = e.c, sk = e.s;
+    double kp = 1.0;
+    for (int p = 0; p < derivative; ++p) kp *= k;
     // d^p/dphi^p of a cos + b sin cycles through (a cos + b sin, -a sin + b cos, ...).
     switch (derivative % 4) {
       case 0: value += kp * (c[A(k)] * ck + c[B(k)] * sk); break;
@@ -346,9 +401,11 @@ double HarmonicBalance::Refine(const Vector& u, int dof, double phi, int directi
   const double spacing = 2.0 * std::numbers::pi / samples_;
   const double start = phi;
   const double sample_value = SeriesValue(u, dof, phi);
+  const double* c = u.data() + dof * (2 * harmonics_ + 1);
+  double jet[3];
   for (int iteration = 0; iteration < 20; ++iteration) {
-    const double d1 = SeriesValue(u, dof, phi, 1);
-    const double d2 = SeriesValue(u, dof, phi, 2);
+    SeriesJet(c, harmonics_, phi, jet);
+    const double d1 = jet[1], d2 = jet[2];
     if (d2 == 0.0) break;
     const double step = d1 / d2;
     phi -= step;
@@ -427,9 +484,10 @@ bool HarmonicBalance::LeastGapAt(const Vector& u, double /*omega*/, double /*sca
     if (g == 0.0) continue;
     double* row = gradient_u->data() + d * m;
     row[0] = g;
-    for (int k = 1; k <= harmonics_; ++k) {
-      row[A(k)] = g * std::cos(k * phi);
-      row[B(k)] = g * std::sin(k * phi);
+    Rotation e(phi);
+    for (int k = 1; k <= harmonics_; ++k, e.Next()) {
+      row[A(k)] = g * e.c;
+      row[B(k)] = g * e.s;
     }
   }
   gradient_p->setZero(2);
@@ -458,11 +516,14 @@ double HarmonicBalance::MinGap(const Vector& u, double* phase, int* contact) con
     // Newton on d gap / d phi = grad(gap) . q'(phi) = 0 along the series.
     double phi = best * spacing;
     Vector q(n_), dq(n_), d2q(n_);
+    const int m = 2 * harmonics_ + 1;
     for (int iteration = 0; iteration < 20; ++iteration) {
       for (int d = 0; d < n_; ++d) {
-        q[d] = SeriesValue(u, d, phi);
-        dq[d] = SeriesValue(u, d, phi, 1);
-        d2q[d] = SeriesValue(u, d, phi, 2);
+        double jet[3];
+        SeriesJet(u.data() + d * m, harmonics_, phi, jet);
+        q[d] = jet[0];
+        dq[d] = jet[1];
+        d2q[d] = jet[2];
       }
       model_.Gaps(q, &gap, &gradient);
       const double d1 = gradient.row(i).dot(dq), d2 = gradient.row(i).dot(d2q);
@@ -566,9 +627,11 @@ Vector HarmonicBalance::LinearGuess(const Vector& q_static, double lambda) const
 std::vector<std::complex<double>> HarmonicBalance::FloquetExponents(const Vector& u,
                                                                      double lambda) const {
   const double omega = OmegaAt(lambda) / options_.subharmonic;  // the series' base frequency
-  Matrix jacobian;
-  if (!Evaluate(u, lambda, nullptr, &jacobian, nullptr)) return {};
-  const Work& w = *work_;
+  Matrix jacobian, velocity_jacobian;
+  if (!EvaluateParts(u, OmegaAt(lambda), ScaleAt(lambda), nullptr, &jacobian, nullptr, nullptr,
+                     &velocity_jacobian)) {
+    return {};
+  }
   const int m = 2 * harmonics_ + 1;
   const int hh = std::min(options_.hill_harmonics, harmonics_);
   const int mh = 2 * hh + 1;
@@ -579,7 +642,7 @@ std::vector<std::complex<double>> HarmonicBalance::FloquetExponents(const Vector
   for (int d = 0; d < n_; ++d) {
     for (int l = 0; l < n_; ++l) {
       d0.block(d * mh, l * mh, mh, mh) = jacobian.block(d * m, l * m, mh, mh);
-      d1.block(d * mh, l * mh, mh, mh) = w.velocity_jacobian.block(d * m, l * m, mh, mh);
+      d1.block(d * mh, l * mh, mh, mh) = velocity_jacobian.block(d * m, l * m, mh, mh);
       for (int i = 0; i < mh; ++i) d2(d * mh + i, l * mh + i) = mass_(d, l);
       for (int k = 1; k <= hh; ++k) {
         d1(d * mh + B(k), l * mh + A(k)) -= 2.0 * omega * k * mass_(d, l);

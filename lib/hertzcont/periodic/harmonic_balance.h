@@ -121,8 +121,11 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   // Fills the q samples only.
   void SamplePositions(const Vector& u) const;
   double Refine(const Vector& u, int dof, double phi, int direction) const;
+  // velocity_jacobian (with jacobian_u): T(df/dv) alone, without the derivative operator,
+  // which Hill's method needs.
   bool EvaluateParts(const Vector& u, double omega, double scale, Vector* residual,
-                     Matrix* jacobian_u, Vector* d_omega, Vector* d_scale) const;
+                     Matrix* jacobian_u, Vector* d_omega, Vector* d_scale,
+                     Matrix* velocity_jacobian = nullptr) const;
   // Smallest gap over the orbit, located on the series (needs positions only), with the phase
   // and the contact where it is reached.
   double MinGap(const Vector& u) const;
