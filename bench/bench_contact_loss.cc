@@ -34,14 +34,24 @@ void SigmaStar(benchmark::State& state, const TwoParameterOptions& options) {
     benchmark::DoNotOptimize(b.sigma_star);
   }
   state.counters["relative_error"] = error;
+  state.counters["estimated_error"] = check.sigma_star_error / check.sigma_star;
 }
 
+// The default: the boundary's minimum at truncation 1e-9, then sigma_star re-solved at
+// omega_star at three truncations and extrapolated in H.
 void BM_SigmaStarByHarmonicBalance(benchmark::State& state) {
+  SigmaStar(state, TwoParameterOptions{});
+}
+BENCHMARK(BM_SigmaStarByHarmonicBalance)->Unit(benchmark::kMillisecond);
+
+// Without the extrapolation: the boundary's minimum at truncation 10^-k, for comparison.
+void BM_SigmaStarAtTruncation(benchmark::State& state) {
   TwoParameterOptions options;
+  options.extrapolate_sigma_star = false;
   options.harmonic_balance.truncation_tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
   SigmaStar(state, options);
 }
-BENCHMARK(BM_SigmaStarByHarmonicBalance)->Arg(9)->Arg(10)->Arg(11)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SigmaStarAtTruncation)->Arg(9)->Arg(10)->Arg(11)->Unit(benchmark::kMillisecond);
 
 void BM_SigmaStarByShooting(benchmark::State& state) {
   TwoParameterOptions options;

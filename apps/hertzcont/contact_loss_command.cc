@@ -77,6 +77,7 @@ class ContactLossCommand final : public Command {
       PrintJson({{"zeta", zeta},
                  {"method", method_},
                  {"sigma_star", b.sigma_star},
+                 {"sigma_star_error", b.sigma_star_error},
                  {"omega_star", b.omega_star},
                  {"frequency_star_hz", scales.FrequencyHz(b.omega_star)},
                  {"forcing_star_n", b.sigma_star * scales.static_load},
@@ -103,9 +104,13 @@ class ContactLossCommand final : public Command {
               << Num(b.sigma_star / std::sqrt(2.0), 10) << ", Fe = "
               << Num(b.sigma_star * scales.static_load, 8) << " N) at omega_star = "
               << Num(b.omega_star, 12) << " (" << Num(scales.FrequencyHz(b.omega_star), 10) << " Hz)\n";
+    if (b.sigma_star_error > 0.0) {
+      std::cout << "sigma_star extrapolated in the number of harmonics; estimated error "
+                << Num(b.sigma_star_error, 2) << "\n";
+    }
     std::cout << "small-damping estimate: sigma_star ~ " << Num(b.small_damping_estimate, 10) << "\n";
     for (const LocusPoint& e : b.extrema) {
-      if (e.sigma == b.sigma_star) continue;
+      if (e.omega == b.omega_star) continue;  // sigma_star itself (possibly extrapolated)
       std::cout << "local " << e.jump << " of the boundary: sigma = " << Num(e.sigma, 10)
                 << " at omega = " << Num(e.omega, 10) << "\n";
     }
@@ -147,6 +152,7 @@ class ContactLossCommand final : public Command {
       for (const ContactLossBoundary& b : map) {
         list.push_back({{"zeta", b.zeta},
                         {"sigma_star", b.sigma_star},
+                        {"sigma_star_error", b.sigma_star_error},
                         {"omega_star", b.omega_star},
                         {"frequency_star_hz", scales.FrequencyHz(b.omega_star)},
                         {"forcing_star_n", b.sigma_star * scales.static_load},
@@ -208,6 +214,7 @@ class ContactLossCommand final : public Command {
                         {"zeta", map[i].zeta},
                         {"f_n", r.f_n},
                         {"sigma_star", map[i].sigma_star},
+                        {"sigma_star_error", map[i].sigma_star_error},
                         {"omega_star", map[i].omega_star},
                         {"frequency_star_hz", r.FrequencyHz(map[i].omega_star)},
                         {"forcing_star_n", map[i].sigma_star * r.static_load},

@@ -13,6 +13,7 @@
 #include "hertzcont/continuation/continue.h"
 #include "hertzcont/model/hertz_contact.h"
 #include "hertzcont/ode/free_vibration.h"
+#include "hertzcont/periodic/harmonic_balance.h"
 #include "hertzcont/periodic/two_parameter.h"
 
 namespace hertzcont {
@@ -257,6 +258,75 @@ TEST(SigmaStar, ScalesWithZetaAsTheEnergyBalancePredicts) {
     EXPECT_NEAR(std::log2(errors[i - 1] / errors[i]), 2.0, 0.05);
   }
   EXPECT_LT(errors.front(), 2e-4);
+}
+
+// sigma(H): the grazing orbit at fixed omega by harmonic balance with H harmonics, alias-free.
+double GrazingSigmaAt(double zeta, const LocusPoint& start, int harmonics) {
+  const HertzContact model(zeta);
+  HarmonicBalanceOptions h;
+  h.harmonics = harmonics;
+  h.adaptive = false;
+  h.samples_per_harmonic = 16;
+  h.hill_harmonics = 0;
+  HarmonicBalance hb(model, HertzContact::Load(1.0, 0.0), h);
+  GrazingSystem system(hb);
+  const int n = hb.num_unknowns();
+  Vector z = Vector::Zero(n + 1);
+  const int kept = std::min<int>(n, static_cast<int>(start.state.size()));
+  z.head(kept) = start.state.head(kept);
+  z[n] = start.omega;
+  Vector normal = Vector::Zero(n + 2);
+  normal[n] = 1.0;
+  double sigma = start.sigma;
+  EXPECT_TRUE(SolveOnHyperplane(system, normal, &z, &sigma));
+  return sigma;
+}
+
+TEST(SigmaStar, GrazingTruncationErrorDecaysLikeHToTheMinusFive) {
+  // The rate the extrapolation assumes, measured independently: at grazing the force is C^2
+  // with a jump in its third derivative, so harmonics decay like k^-6 and sigma(H) - sigma_star
+  // like H^-5. Over H, 1.25 H, 1.25^2 H, ... successive differences shrink by 1.25^5.
+  TwoParameterOptions options;
+  options.extrapolate_sigma_star = false;
+  const ContactLossBoundary b = HertzSigmaStar(0.005, options);
+  ASSERT_TRUE(b.ok()) << b.summary.BriefReport();
+  const LocusPoint* minimum = nullptr;
+  for (const LocusPoint& e : b.extrema) {
+    if (e.jump == "minimum") minimum = &e;
+  }
+  ASSERT_NE(minimum, nullptr);
+  std::vector<double> sigma;
+  for (int harmonics : {32, 40, 50, 63}) sigma.push_back(GrazingSigmaAt(0.005, *minimum, harmonics));
+  for (size_t i = 2; i < sigma.size(); ++i) {
+    const double exponent =
+        std::log((sigma[i - 1] - sigma[i - 2]) / (sigma[i] - sigma[i - 1])) / std::log(1.25);
+    std::printf("sigma(H) differences: exponent %.3f\n", exponent);
+    EXPECT_NEAR(exponent, 5.0, 0.3);
+  }
+}
+
+TEST(SigmaStar, ExtrapolatedHarmonicBalanceAgreesWithShootingTo1e10) {
+  // Shooting is exact at grazing up to its integrator: at rtol 1e-13 and 1e-14 its sigma_star
+  // moved by 7e-14 (5e-12 relative), the reference's uncertainty.
+  TwoParameterOptions exact;
+  exact.method = PeriodicMethod::kShooting;
+  exact.shooting.integrator.relative_tolerance = 1e-13;
+  exact.shooting.integrator.absolute_tolerance = 1e-15;
+  const ContactLossBoundary reference = HertzSigmaStar(0.005, exact);
+  ASSERT_TRUE(reference.ok()) << reference.summary.BriefReport();
+  const ContactLossBoundary hb = HertzSigmaStar(0.005);
+  ASSERT_TRUE(hb.ok()) << hb.summary.BriefReport();
+  TwoParameterOptions plain;
+  plain.extrapolate_sigma_star = false;
+  const ContactLossBoundary unextrapolated = HertzSigmaStar(0.005, plain);
+  const double error = std::abs(hb.sigma_star - reference.sigma_star);
+  std::printf("sigma_star: shooting %.15f, HB extrapolated %.15f (estimate %.2e), HB at "
+              "truncation %.15f\n",
+              reference.sigma_star, hb.sigma_star, hb.sigma_star_error, unextrapolated.sigma_star);
+  EXPECT_LT(error / reference.sigma_star, 1e-10);  // the accuracy (measured 2.3e-12)
+  EXPECT_LT(error, hb.sigma_star_error + 1e-13);   // the estimate bounds it (7.8e-12 relative)
+  EXPECT_GT(std::abs(unextrapolated.sigma_star - reference.sigma_star), 100.0 * error);
+  EXPECT_NEAR(hb.omega_star, reference.omega_star, 1e-7);
 }
 
 TEST(SigmaStar, MapIsTheSameOnOneAndTwoThreads) {

@@ -483,6 +483,60 @@ bool FirstGrazingOrbit(double zeta, const TwoParameterOptions& options, double e
   return false;
 }
 
+// sigma_star by harmonic balance beyond the boundary's truncation. At grazing the
+// compression touches zero quadratically, so the 3/2-power force is C^2 with a jump in its
+// third derivative: the orbit's harmonics decay like k^-6 and a grazing quantity's
+// truncation error like H^-5 (measured: differences over H, 1.25 H, 1.25^2 H shrink by
+// 1.25^4.9..5.0; tests/periodic/contact_loss_test.cc). Three
+// solves at fixed omega_star, two Richardson steps; their difference is the error estimate.
+// Sixteen samples per harmonic keep the aliasing of the kink (phase-dependent, ~N^-4, which
+// no extrapolation removes) below 1e-13.
+bool ExtrapolateSigmaStar(double zeta, const TwoParameterOptions& options, const Vector& state,
+                          double omega_star, double sigma_star, double* sigma, double* error) {
+  const HertzContact model(zeta);
+  const int h0 = std::max(32, (static_cast<int>(state.size()) - 1) / 2);
+  constexpr double kRatio = 1.25;
+  constexpr double kRate = 5.0;
+  double values[3];
+  int harmonics[3];
+  for (int i = 0; i < 3; ++i) {
+    harmonics[i] = i == 0 ? h0 : static_cast<int>(std::lround(kRatio * harmonics[i - 1]));
+  }
+  HarmonicBalanceOptions h = options.harmonic_balance;
+  h.harmonics = harmonics[0];
+  h.min_harmonics = std::min(h.min_harmonics, harmonics[0]);
+  h.max_harmonics = std::max(h.max_harmonics, harmonics[2]);
+  h.adaptive = false;
+  h.samples_per_harmonic = 16;
+  h.hill_harmonics = 0;
+  // One solver for all three (its FFT plans are made once per sample count).
+  HarmonicBalance hb(model, HertzContact::Load(1.0, 0.0), h);
+  GrazingSystem system(hb);
+  Vector u = state;
+  double s = sigma_star;
+  for (int i = 0; i < 3; ++i) {
+    hb.SetHarmonics(harmonics[i]);
+    const int n = hb.num_unknowns();
+    Vector z = Vector::Zero(n + 1);
+    const int kept = std::min<int>(n, static_cast<int>(u.size()));
+    z.head(kept) = u.head(kept);
+    z[n] = omega_star;
+    Vector normal = Vector::Zero(n + 2);
+    normal[n] = 1.0;  // the hyperplane omega = omega_star; sigma is free
+    if (!SolveOnHyperplane(system, normal, &z, &s, options.continuation)) return false;
+    values[i] = s;
+    u = z.head(n);
+  }
+  const auto richardson = [&](int a, int b) {
+    const double r = std::pow(static_cast<double>(harmonics[b]) / harmonics[a], kRate);
+    return values[b] + (values[b] - values[a]) / (r - 1.0);
+  };
+  const double first = richardson(0, 1), second = richardson(1, 2);
+  *sigma = second;
+  *error = std::abs(second - first);
+  return std::isfinite(second);
+}
+
 ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& options,
                                   bool whole_curve) {
   std::string why;
@@ -546,17 +600,26 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
   }
   std::sort(result.extrema.begin(), result.extrema.end(),
             [](const LocusPoint& a, const LocusPoint& b) { return a.omega < b.omega; });
-  bool found = false;
+  const LocusPoint* minimum = nullptr;
   for (const LocusPoint& e : result.extrema) {
-    if (e.jump == "minimum" && (!found || e.sigma < result.sigma_star)) {
-      result.sigma_star = e.sigma;
-      result.omega_star = e.omega;
-      found = true;
-    }
+    if (e.jump == "minimum" && (minimum == nullptr || e.sigma < minimum->sigma)) minimum = &e;
   }
-  if (!found && result.ok()) {
-    Fail("the boundary has no minimum in omega in [" + FormatValue(options.omega_min) + ", " +
-             FormatValue(options.omega_max) + "]",
+  if (minimum == nullptr) {
+    if (result.ok()) {
+      Fail("the boundary has no minimum in omega in [" + FormatValue(options.omega_min) + ", " +
+               FormatValue(options.omega_max) + "]",
+           &result.summary);
+    }
+    return result;
+  }
+  result.sigma_star = minimum->sigma;
+  result.omega_star = minimum->omega;
+  if (options.method == PeriodicMethod::kHarmonicBalance && options.extrapolate_sigma_star &&
+      result.ok() &&
+      !ExtrapolateSigmaStar(zeta, options, minimum->state, minimum->omega, minimum->sigma,
+                            &result.sigma_star, &result.sigma_star_error)) {
+    Fail("sigma_star's re-solve at omega_star = " + FormatValue(minimum->omega) +
+             " did not converge",
          &result.summary);
   }
   return result;

@@ -32,6 +32,10 @@ struct TwoParameterOptions {
   /// The boundary is traced while sigma stays below this (far from resonance it climbs to
   /// sigma ~ 1, the static load).
   double sigma_max{1.0};
+  /// Harmonic balance only: sigma_star is re-solved at omega_star at three truncations
+  /// beyond the boundary's and extrapolated in H (HertzSigmaStar). Off: sigma_star is the
+  /// boundary's minimum at its own truncation (relative error ~ truncation_tolerance).
+  bool extrapolate_sigma_star{true};
 
   bool IsValid(std::string* why) const;
 };
@@ -83,6 +87,9 @@ struct ContactLossBoundary {
   /// The boundary's local extrema in sigma (sigma_star is the smallest minimum).
   std::vector<LocusPoint> extrema;
   double small_damping_estimate{};  ///< sigma_star from the energy balance, zeta -> 0
+  /// Estimated absolute error of sigma_star where it was extrapolated in H (else 0): the
+  /// difference of the last two extrapolations, which bounds the last one's error.
+  double sigma_star_error{};
   ContinuationSummary summary;
   bool ok() const { return summary.ok(); }
 };
@@ -91,7 +98,11 @@ struct ContactLossBoundary {
 ContactLossBoundary HertzContactLossBoundary(double zeta, const TwoParameterOptions& options = {});
 
 /// sigma_star and omega_star only: from the first grazing orbit straight down the boundary to
-/// its minimum. Throws std::invalid_argument on bad input.
+/// its minimum. With harmonic balance (and extrapolate_sigma_star), sigma_star is then
+/// re-solved at the located omega_star, which the boundary's stationarity there makes
+/// harmless to second order, at H, 1.25 H and 1.25^2 H (H >= 32, 16 samples per harmonic),
+/// and extrapolated with the grazing orbit's rate sigma(H) - sigma_star ~ H^-5
+/// (docs/theory.md §10): about 1e-11 relative. Throws std::invalid_argument on bad input.
 ContactLossBoundary HertzSigmaStar(double zeta, const TwoParameterOptions& options = {});
 
 /// sigma_star for each zeta, in `threads` threads (one task per zeta); the result is the same

@@ -15,32 +15,29 @@ bool GrazingSystem::Evaluate(const Vector& z, double lambda, Vector* residual,
   const Vector u = z.head(n);
   const double omega = z[n];
   const bool jacobians = jacobian_u != nullptr || jacobian_lambda != nullptr;
-  Vector g;
-  Matrix g_u, g_p;
-  if (!orbit_.EvaluateAt(u, omega, lambda, &g, jacobians ? &g_u : nullptr,
-                         jacobians ? &g_p : nullptr)) {
+  if (!orbit_.EvaluateAt(u, omega, lambda, &g_, jacobians ? &g_u_ : nullptr,
+                         jacobians ? &g_p_ : nullptr)) {
     return false;
   }
   double gap = 0.0;
-  Vector gap_u, gap_p;
-  if (!orbit_.LeastGapAt(u, omega, lambda, &gap, jacobians ? &gap_u : nullptr,
-                         jacobians ? &gap_p : nullptr)) {
+  if (!orbit_.LeastGapAt(u, omega, lambda, &gap, jacobians ? &gap_u_ : nullptr,
+                         jacobians ? &gap_p_ : nullptr)) {
     return false;
   }
   if (residual != nullptr) {
     residual->resize(n + 1);
-    *residual << g, gap;
+    *residual << g_, gap;
   }
   if (jacobian_u != nullptr) {
     jacobian_u->resize(n + 1, n + 1);
-    jacobian_u->topLeftCorner(n, n) = g_u;
-    jacobian_u->topRightCorner(n, 1) = g_p.col(0);
-    jacobian_u->bottomLeftCorner(1, n) = gap_u.transpose();
-    (*jacobian_u)(n, n) = gap_p[0];
+    jacobian_u->topLeftCorner(n, n) = g_u_;
+    jacobian_u->topRightCorner(n, 1) = g_p_.col(0);
+    jacobian_u->bottomLeftCorner(1, n) = gap_u_.transpose();
+    (*jacobian_u)(n, n) = gap_p_[0];
   }
   if (jacobian_lambda != nullptr) {
     jacobian_lambda->resize(n + 1);
-    *jacobian_lambda << g_p.col(1), gap_p[1];
+    *jacobian_lambda << g_p_.col(1), gap_p_[1];
   }
   return true;
 }
@@ -73,12 +70,12 @@ FoldSystem::FoldSystem(TwoParameterPeriodic& orbit, const Vector& null_vector, c
 
 bool FoldSystem::Test(const Matrix& g_u, double* g, Vector* v, Vector* w) const {
   const int n = static_cast<int>(g_u.rows());
-  Matrix bordered(n + 1, n + 1);
-  bordered.topLeftCorner(n, n) = g_u;
-  bordered.topRightCorner(n, 1) = b_;
-  bordered.bottomLeftCorner(1, n) = c_.transpose();
-  bordered(n, n) = 0.0;
-  const Eigen::PartialPivLU<Matrix> lu(bordered);
+  bordered_.resize(n + 1, n + 1);
+  bordered_.topLeftCorner(n, n) = g_u;
+  bordered_.topRightCorner(n, 1) = b_;
+  bordered_.bottomLeftCorner(1, n) = c_.transpose();
+  bordered_(n, n) = 0.0;
+  const Eigen::PartialPivLU<Matrix> lu(bordered_);
   Vector rhs = Vector::Zero(n + 1);
   rhs[n] = 1.0;
   const Vector right = lu.solve(rhs);
@@ -100,15 +97,13 @@ bool FoldSystem::Evaluate(const Vector& z, double lambda, Vector* residual, Matr
   const Vector u = z.head(n);
   const double omega = z[n];
   const bool jacobians = jacobian_u != nullptr || jacobian_lambda != nullptr;
-  Vector f;
-  Matrix f_u, f_p;
-  if (!orbit_.EvaluateAt(u, omega, lambda, &f, &f_u, jacobians ? &f_p : nullptr)) return false;
+  if (!orbit_.EvaluateAt(u, omega, lambda, &f_, &f_u_, jacobians ? &f_p_ : nullptr)) return false;
   double g = 0.0;
   Vector v, w;
-  if (!Test(f_u, &g, &v, jacobians ? &w : nullptr)) return false;
+  if (!Test(f_u_, &g, &v, jacobians ? &w : nullptr)) return false;
   if (residual != nullptr) {
     residual->resize(n + 1);
-    *residual << f, g;
+    *residual << f_, g;
   }
   if (!jacobians) return true;
   // dg/dx = -w^T (d G_u / dx) v for x = (u, omega, s). Since second derivatives commute,
@@ -119,23 +114,22 @@ bool FoldSystem::Evaluate(const Vector& z, double lambda, Vector* residual, Matr
                      (1.0 + u.lpNorm<Eigen::Infinity>()) / v.lpNorm<Eigen::Infinity>();
   Vector row = Vector::Zero(n + 2);
   for (const double sign : {+1.0, -1.0}) {
-    Matrix shifted_u, shifted_p;
-    if (!orbit_.EvaluateAt(u + sign * eps * v, omega, lambda, nullptr, &shifted_u, &shifted_p)) {
+    if (!orbit_.EvaluateAt(u + sign * eps * v, omega, lambda, nullptr, &shifted_u_, &shifted_p_)) {
       return false;
     }
-    row.head(n) += sign * (shifted_u.transpose() * w);
-    row.tail(2) += sign * (shifted_p.transpose() * w);
+    row.head(n) += sign * (shifted_u_.transpose() * w);
+    row.tail(2) += sign * (shifted_p_.transpose() * w);
   }
   row *= -1.0 / (2.0 * eps);
   if (jacobian_u != nullptr) {
     jacobian_u->resize(n + 1, n + 1);
-    jacobian_u->topLeftCorner(n, n) = f_u;
-    jacobian_u->topRightCorner(n, 1) = f_p.col(0);
+    jacobian_u->topLeftCorner(n, n) = f_u_;
+    jacobian_u->topRightCorner(n, 1) = f_p_.col(0);
     jacobian_u->bottomRows(1) = row.head(n + 1).transpose();
   }
   if (jacobian_lambda != nullptr) {
     jacobian_lambda->resize(n + 1);
-    *jacobian_lambda << f_p.col(1), row[n + 1];
+    *jacobian_lambda << f_p_.col(1), row[n + 1];
   }
   return true;
 }

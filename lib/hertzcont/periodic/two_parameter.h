@@ -42,6 +42,10 @@ class GrazingSystem final : public ContinuationProblem {
 
  private:
   TwoParameterPeriodic& orbit_;
+  // Scratch reused by every Evaluate (one system per thread): matrices of ~100 kB allocated
+  // and freed per call cost page faults.
+  mutable Vector g_, gap_u_, gap_p_;
+  mutable Matrix g_u_, g_p_;
 };
 
 /// Folds in omega: G = 0 and g = 0, where g is the bordered system's singularity test
@@ -71,6 +75,9 @@ class FoldSystem final : public ContinuationProblem {
   TwoParameterPeriodic& orbit_;
   Vector b_, c_;
   bool has_gap_ = false;
+  // Scratch reused by every Evaluate, as in GrazingSystem.
+  mutable Vector f_;
+  mutable Matrix f_u_, f_p_, shifted_u_, shifted_p_, bordered_;
 };
 
 }  // namespace hertzcont
