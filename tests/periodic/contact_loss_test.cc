@@ -323,9 +323,10 @@ TEST(SigmaStar, ExtrapolatedHarmonicBalanceAgreesWithShootingTo1e10) {
   std::printf("sigma_star: shooting %.15f, HB extrapolated %.15f (estimate %.2e), HB at "
               "truncation %.15f\n",
               reference.sigma_star, hb.sigma_star, hb.sigma_star_error, unextrapolated.sigma_star);
-  EXPECT_LT(error / reference.sigma_star, 1e-10);  // the accuracy (measured 2.3e-12)
-  EXPECT_LT(error, hb.sigma_star_error + 1e-13);   // the estimate bounds it (7.8e-12 relative)
+  EXPECT_LT(error / reference.sigma_star, 1e-10);  // the accuracy (measured 2.1e-12)
+  EXPECT_LT(error, hb.sigma_star_error + 1e-13);   // the estimate bounds it (2.2e-11 relative)
   EXPECT_GT(std::abs(unextrapolated.sigma_star - reference.sigma_star), 100.0 * error);
+  // omega_star comes from the descent at truncation 1e-7 (measured 1.2e-8 off).
   EXPECT_NEAR(hb.omega_star, reference.omega_star, 1e-7);
 }
 

@@ -39,7 +39,10 @@ bool TwoParameterOptions::IsValid(std::string* why) const {
          CheckField(std::isfinite(omega_max) && omega_max > omega_min, "omega_max", omega_max,
                     "be > omega_min", why) &&
          CheckField(std::isfinite(sigma_max) && sigma_max > 0.0, "sigma_max", sigma_max,
-                    "be > 0", why);
+                    "be > 0", why) &&
+         CheckField(descent_truncation_tolerance > 0.0 && descent_truncation_tolerance < 1e-2,
+                    "descent_truncation_tolerance", descent_truncation_tolerance,
+                    "lie in (0, 1e-2)", why);
 }
 
 namespace {
@@ -546,10 +549,19 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
   result.zeta = zeta;
   result.small_damping_estimate = SmallDampingSigmaStar(zeta);
 
+  const bool extrapolate =
+      options.method == PeriodicMethod::kHarmonicBalance && options.extrapolate_sigma_star;
+  // When only sigma_star is wanted and it is extrapolated, the descent has only omega_star to
+  // deliver, which the boundary's flat minimum makes insensitive to the truncation.
+  TwoParameterOptions run_options = options;
+  if (!whole_curve && extrapolate) {
+    run_options.harmonic_balance.truncation_tolerance =
+        std::max(options.harmonic_balance.truncation_tolerance, options.descent_truncation_tolerance);
+  }
   double omega0 = 0.0, sigma0 = 0.0;
   Vector u0;
-  HertzOrbits orbits(zeta, options, 1.0);
-  if (!FirstGrazingOrbit(zeta, options, result.small_damping_estimate, &orbits, &u0, &omega0,
+  HertzOrbits orbits(zeta, run_options, 1.0);
+  if (!FirstGrazingOrbit(zeta, run_options, result.small_damping_estimate, &orbits, &u0, &omega0,
                          &sigma0, &result)) {
     return result;
   }
@@ -614,8 +626,7 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
   }
   result.sigma_star = minimum->sigma;
   result.omega_star = minimum->omega;
-  if (options.method == PeriodicMethod::kHarmonicBalance && options.extrapolate_sigma_star &&
-      result.ok() &&
+  if (extrapolate && result.ok() &&
       !ExtrapolateSigmaStar(zeta, options, minimum->state, minimum->omega, minimum->sigma,
                             &result.sigma_star, &result.sigma_star_error)) {
     Fail("sigma_star's re-solve at omega_star = " + FormatValue(minimum->omega) +

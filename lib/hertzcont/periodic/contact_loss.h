@@ -36,6 +36,10 @@ struct TwoParameterOptions {
   /// beyond the boundary's and extrapolated in H (HertzSigmaStar). Off: sigma_star is the
   /// boundary's minimum at its own truncation (relative error ~ truncation_tolerance).
   bool extrapolate_sigma_star{true};
+  /// HertzSigmaStar with the extrapolation: the truncation tolerance of the descent to the
+  /// minimum (if looser than harmonic_balance's), which then only locates omega_star. At
+  /// 1e-7 omega_star is within 1.2e-8 of shooting's and sigma_star within 2.1e-12 relative.
+  double descent_truncation_tolerance{1e-7};
 
   bool IsValid(std::string* why) const;
 };
