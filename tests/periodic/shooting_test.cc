@@ -98,6 +98,35 @@ TEST(Shooting, ImpactingOrbitMatchesALongCvodeRun) {
   EXPECT_LT(std::abs(shooting.FloquetMultipliers(u, 0.8).front()), 1.0);
 }
 
+TEST(Shooting, AnotherSectionGivesTheSameOrbitAndMultipliers) {
+  // The impacting orbit above from a section a third of a period on: its state there must be
+  // where the phase-zero orbit's flow arrives, and the multipliers (eigenvalues of conjugate
+  // monodromies) the same, both to the integrator's accuracy (rtol 1e-11; measured ~1e-10).
+  const HertzContact model(0.05);
+  const double omega = 0.8;
+  const Shooting at_zero(model, HertzContact::Load(0.5, omega));
+  const PeriodicResponse steady = FindSteadyState(model, HertzContact::Load(0.5, omega),
+                                                  Vector::Zero(1), Vector::Zero(1));
+  ASSERT_TRUE(steady.summary.converged());
+  Vector u(2);
+  u << steady.start.q[0], steady.start.v[0];
+  ASSERT_TRUE(SolveAtFixedLambda(at_zero, omega, &u));
+  ASSERT_FALSE(at_zero.FlowTo(u, omega, 1.0, 0.0).switches.empty());  // it does impact
+  ShootingOptions later;
+  later.section_time = 2.0 * std::numbers::pi / omega / 3.0;
+  const Shooting at_third(model, HertzContact::Load(0.5, omega), later);
+  const Vector arrival = at_zero.FlowTo(u, omega, 1.0, later.section_time).end;
+  Vector w = arrival + Vector::Constant(2, 0.02);
+  ASSERT_TRUE(SolveAtFixedLambda(at_third, omega, &w));
+  EXPECT_LT((w - arrival).lpNorm<Eigen::Infinity>(), 1e-8);
+  const auto m0 = at_zero.FloquetMultipliers(u, omega);
+  const auto m1 = at_third.FloquetMultipliers(w, omega);
+  ASSERT_EQ(m0.size(), m1.size());
+  for (size_t i = 0; i < m0.size(); ++i) EXPECT_LT(std::abs(m0[i] - m1[i]), 1e-8);
+  // The orbit's extrema do not depend on where it is cut either.
+  EXPECT_NEAR(at_zero.Analyse(u, omega).q0_min, at_third.Analyse(w, omega).q0_min, 1e-8);
+}
+
 TEST(Shooting, FoldsAndMultipliersAgreeWithHarmonicBalance) {
   // Smooth regime, the benchmark curve: the same continuation driver on the period map.
   const double sigma = 0.013, zeta = 0.005;
@@ -221,6 +250,50 @@ TEST(Shooting, LocatesTheGrazingPointsOfAnImpactingCurve) {
     });
     EXPECT_NEAR(nearest->omega, s.grazing[g].omega, 1e-6);
   }
+}
+
+TEST(Shooting, TracesAStronglyImpactingResonanceDownToItsJumpDownFold) {
+  // sigma = 0.018, zeta = 0.005: the resonance bends far left and its orbits fly for up to
+  // 54 % of the period. Shooting's residual there carries the integrator's noise amplified
+  // ~100-fold (the corrector once stalled at omega = 0.728 on it). The whole curve must come
+  // through, with both folds located.
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.omega_min = 0.6;
+  options.omega_max = 1.1;
+  const FrequencyResponse r = HertzFrequencyResponse(0.018, 0.005, options);
+  ASSERT_TRUE(r.ok()) << r.BriefReport();
+  ASSERT_EQ(r.folds.size(), 2u);
+  EXPECT_TRUE(r.folds[0].located);
+  EXPECT_TRUE(r.folds[1].located);
+  EXPECT_EQ(r.folds[0].jump, "down");
+  EXPECT_LT(r.folds[0].orbit.eta_min, -4.0);  // deep in flight
+  // Independent check of the impacting branch below omega = 0.785, where a stepped-sine scan
+  // had left it early: CVODE from a perturbed state settles on each stable orbit (measured
+  // within 2.1e-8; FindSteadyState stops at an estimated distance of 1e-7).
+  const HertzContact model(0.005);
+  int checked = 0;
+  for (const ResponsePoint& p : r.points) {
+    if (!p.stable || p.orbit.min_gap > 0.0 || p.omega > 0.785 || checked >= 3) continue;
+    Vector q(1), v(1);
+    q << p.harmonics[0] + 1e-3;
+    v << p.harmonics[1] - 1e-3;
+    const PeriodicResponse s = FindSteadyState(model, HertzContact::Load(0.018, p.omega), q, v);
+    ASSERT_TRUE(s.summary.converged()) << p.omega;
+    EXPECT_NEAR(s.q0_min, p.orbit.eta_min, 1e-7) << p.omega;
+    EXPECT_NEAR(s.q0_max, p.orbit.eta_max, 1e-7) << p.omega;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 3);
+  // From above, the jump-down fold is reached from the other side (measured 3e-9 apart at
+  // rtol 1e-11; its location may stop short of the tolerance on the noisy residual, and the
+  // best corrected point is reported then).
+  options.from_above = true;
+  const FrequencyResponse down = HertzFrequencyResponse(0.018, 0.005, options);
+  ASSERT_TRUE(down.ok()) << down.BriefReport();
+  ASSERT_EQ(down.folds.size(), 2u);
+  EXPECT_NEAR(down.folds[0].omega, r.folds[0].omega, 1e-6);
+  EXPECT_NEAR(down.folds[1].omega, r.folds[1].omega, 1e-9);
 }
 
 // The 1:2 subharmonic tongue of the period-1 orbit near omega = 2 (sigma = 0.6, zeta = 0.01,

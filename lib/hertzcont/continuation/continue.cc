@@ -279,11 +279,20 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
   for (const auto& [which, values] : SignChanges(options, a, b)) {
     Vector y, t;
     double last_s = NAN;  // the root is usually the last point evaluated: no re-correction
+    // If the location fails (a corrector inside the segment stalls on a noisy residual), the
+    // event is reported, unlocated, at the corrected point where the test function was
+    // smallest, the segment's ends included: a fold's end point often lies close to it.
+    BranchPoint best = std::abs(values.first) <= std::abs(values.second) ? a : b;
+    double best_value = std::min(std::abs(values.first), std::abs(values.second));
     const auto g = [&](double s, double* value) {
       last_s = NAN;
       if (!segment.At(s, &y, &t)) return false;
       last_s = s;
       *value = which < 0 ? t[n] : MonitorsAt(problem, y)[which];
+      if (std::abs(*value) < best_value) {
+        best_value = std::abs(*value);
+        best = MakePoint(problem, y, t, 0);
+      }
       return true;
     };
     double root = 0.5 * h, bracket = h;
@@ -298,12 +307,12 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     event.after_point = index;
     event.located = found;
     event.bracket = bracket;
-    if (root == last_s || segment.At(root, &y, &t)) {
+    if (found && (root == last_s || segment.At(root, &y, &t))) {
       event.point = MakePoint(problem, y, t, 0);
       if (which < 0) event.located = event.located || std::abs(t[n]) <= options.fold_tangent_tolerance;
     } else {
       event.located = false;
-      event.point = a;
+      event.point = best;
     }
     events->push_back(std::move(event));
   }

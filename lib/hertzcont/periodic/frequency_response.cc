@@ -175,7 +175,14 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
     const Vector guess = linear.LinearGuess(Vector::Zero(1), omega_start);
     Vector u0(2);
     u0 << linear.SeriesValue(guess, 0, 0.0), omega_start * linear.SeriesValue(guess, 0, 0.0, 1);
-    const Branch branch = Continue(problem, u0, omega_start, continuation, observer);
+    // The residual carries the integrator's noise, amplified along long flights and near
+    // folds (measured up to 3e-9 at rtol 1e-11 on sigma = 0.018, zeta = 0.005, where orbits
+    // fly for 54 % of the period): Newton cannot go below it, and at 1e-11 the corrector had
+    // crept to a halt at omega = 0.728 and failed to locate the jump-down fold.
+    ContinuationOptions c = continuation;
+    c.newton_tolerance =
+        std::max(c.newton_tolerance, 100.0 * shooting_options.integrator.relative_tolerance);
+    const Branch branch = Continue(problem, u0, omega_start, c, observer);
     response.summary = branch.summary;
     const auto summarize = [&](const BranchPoint& p) {
       return SummaryOf(model, problem.Analyse(p.u, p.lambda));

@@ -13,7 +13,9 @@
 namespace hertzcont {
 bool ShootingOptions::IsValid(std::string* why) const {
   return CheckNested(integrator, "integrator", why) &&
-         CheckField(periods >= 1 && periods <= 16, "periods", periods, "lie in [1, 16]", why);
+         CheckField(periods >= 1 && periods <= 16, "periods", periods, "lie in [1, 16]", why) &&
+         CheckField(std::isfinite(section_time) && section_time >= 0.0, "section_time",
+                    section_time, "be finite and >= 0", why);
 }
 
 Shooting::Shooting(const Oscillator& model, const HarmonicLoad& load,
@@ -70,9 +72,14 @@ ShootingFlow Shooting::FlowTo(const Vector& u, double omega, double scale, doubl
     return flow;
   }
   const double period = options_.periods * 2.0 * std::numbers::pi / omega;
+  const double t_start = options_.section_time;
   // Over a whole period the end time itself depends on omega: dT/domega = -T / omega.
   const bool whole_period = !(t_end > 0.0);
-  if (whole_period) t_end = period;
+  if (whole_period) t_end = t_start + period;
+  if (!(t_end > t_start)) {
+    flow.message = "t_end = " + FormatValue(t_end) + " is not after the section time";
+    return flow;
+  }
   const HarmonicLoad load = LoadAt(omega, scale);
   const Vector& unit_amplitude = load_.amplitude;
 
@@ -97,7 +104,7 @@ ShootingFlow Shooting::FlowTo(const Vector& u, double omega, double scale, doubl
   const ContactState start_state = model_.StateAt(u.head(n), u.tail(n));
   if (!(model_.num_contacts() > 0 && model_.IsForceFree(start_state))) {
     const VariationalResult whole =
-        IntegrateVariational(model_, load, start_state, u, 0.0, t_end,
+        IntegrateVariational(model_, load, start_state, u, t_start, t_end,
                              LoadSensitivity::kOmegaAndScale, unit_amplitude,
                              options_.integrator, /*stop_at_switch=*/true);
     if (whole.ok && !whole.stopped_at_switch) {
@@ -110,7 +117,7 @@ ShootingFlow Shooting::FlowTo(const Vector& u, double omega, double scale, doubl
 
   // The trajectory and its switches, by the tested switching integrator.
   TimeIntegrator integrator(model_, load, options_.integrator);
-  integrator.Reset(0.0, u.head(n), u.tail(n));
+  integrator.Reset(t_start, u.head(n), u.tail(n));
   if (integrator.Advance(t_end, &flow.switches) == AdvanceStatus::kFailed) {
     flow.message = integrator.message();
     return flow;
@@ -120,7 +127,7 @@ ShootingFlow Shooting::FlowTo(const Vector& u, double omega, double scale, doubl
 
   Matrix phi = Matrix::Identity(n2, n2);
   Matrix psi = Matrix::Zero(n2, 2);
-  double t = 0.0;
+  double t = t_start;
   Vector x = u;
   ContactState state = start_state;
 
@@ -224,10 +231,11 @@ bool Shooting::LeastGapAt(const Vector& u, double omega, double scale, double* g
   *gap = gaps[0];
   if (gradient_u == nullptr) return true;  // the gap alone: no integration to the minimum
   // Envelope theorem: q0' = 0 at the minimum, so d gap = grad(gap) dq0(tau_min) at fixed tau.
-  // A minimum at the period's start is reached at tau = 0, where dq0/dx0 is the identity row.
+  // A minimum at the period's start is reached at the section, where dq0/dx0 is the identity
+  // row.
   Matrix state_gradient = Matrix::Identity(2 * n_, 2 * n_);
   Matrix p_gradient = Matrix::Zero(2 * n_, 2);
-  if (r.tau_min > 0.0) {
+  if (r.tau_min > options_.section_time) {
     const ShootingFlow flow = FlowTo(u, omega, scale, r.tau_min);
     if (!flow.ok) return false;
     state_gradient = flow.monodromy;
@@ -267,7 +275,7 @@ PeriodicResponse Shooting::AnalyseAt(const Vector& u, double omega, double scale
   options.integrator = options_.integrator;
   options.period_multiple = options_.periods;
   OscillatorState start;
-  start.tau = 0.0;
+  start.tau = options_.section_time;
   start.q = u.head(n_);
   start.v = u.tail(n_);
   start.contacts = model_.StateAt(start.q, start.v);

@@ -1,6 +1,6 @@
 #pragma once
 /// Periodic orbits of a forced Oscillator by single shooting: the unknown is the state
-/// x0 = (q, q') at forcing phase zero, the residual x(T) - x0 over one forcing period
+/// x0 = (q, q') at tau = section_time (0 by default), the residual x(T) - x0 over one forcing period
 /// T = 2 pi / omega. Its Jacobian is the monodromy matrix, built segment by segment across
 /// contact switches: contact phases by CVODE on the variational equations, free flights in
 /// closed form, and the saltation matrix at every switch, so it is exact for impacting orbits.
@@ -24,6 +24,11 @@ struct ShootingOptions {
   /// The orbit's period in forcing periods: 2 shoots over two of them, for the period-doubled
   /// orbits born where a multiplier passes -1 (the monodromy is then that of P^2).
   int periods{1};
+  /// The time tau_s of the section: the unknown is x(tau_s), the residual x(tau_s + T) - x0.
+  /// The period map is not differentiable at orbits that switch contact exactly at the
+  /// section (the saltation falls at its start on one side, at its end on the other; the
+  /// multipliers agree), so a section away from the switches suits Newton best.
+  double section_time{0.0};
 
   bool IsValid(std::string* why) const;
 };
@@ -68,8 +73,8 @@ class Shooting final : public ContinuationProblem, public TwoParameterPeriodic {
 
   /// Integrates one period from u = (q0, v0) with the monodromy and parameter sensitivity.
   ShootingFlow Flow(const Vector& u, double lambda) const;
-  /// The flow from u at tau = 0 under frequency omega and forcing scale `scale`, to tau = t_end
-  /// (to the period T = 2 pi / omega when t_end <= 0).
+  /// The flow from u at tau = section_time under frequency omega and forcing scale `scale`,
+  /// to tau = t_end (> section_time; one period on when t_end <= 0).
   ShootingFlow FlowTo(const Vector& u, double omega, double scale, double t_end) const;
   /// Floquet multipliers (eigenvalues of the monodromy), by decreasing modulus.
   std::vector<std::complex<double>> FloquetMultipliers(const Vector& u, double lambda) const;
@@ -77,6 +82,7 @@ class Shooting final : public ContinuationProblem, public TwoParameterPeriodic {
   HarmonicLoad LoadAt(double omega, double scale) const;
   double OmegaAt(double lambda) const;
   double ScaleAt(double lambda) const;
+  double section_time() const { return options_.section_time; }
 
  private:
   const Oscillator& model_;
