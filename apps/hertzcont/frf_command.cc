@@ -374,8 +374,31 @@ class JumpsCommand final : public ResponseCommandBase {
     options.stop_after_two_folds = true;
     options.from_above = true;
     Progress progress(StderrIsTerminal() && !json_);
-    const FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
+    FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
     if (!r.ok()) throw NotConverged(r.summary.BriefReport());
+    // Far above the contact-loss threshold the bouncing resonance may lean past omega_min
+    // without folding back (the period-1 bounce persists at low frequency, its flight growing
+    // like T^2). Its jump down then lies below the window; the jump up is the fold of the
+    // small-amplitude branch, found from below.
+    std::string note;
+    if (r.folds.size() < 2 && !r.points.empty() && r.points.back().contact_loss &&
+        r.summary.termination == ContinuationTermination::kReachedBoundary) {
+      FrequencyResponseOptions below = options;
+      below.from_above = false;
+      below.stop_after_two_folds = false;
+      below.continuation.stop_after_folds = 1;
+      const FrequencyResponse low = HertzFrequencyResponse(sigma, zeta, below, &progress);
+      if (!low.ok()) throw NotConverged(low.summary.BriefReport());
+      note = "the resonant branch still bounces at omega = " + Num(r.points.back().omega, 6) +
+             " (eta_min = " + Num(r.points.back().orbit.eta_min, 6) + ") on leaving [" +
+             Num(options.omega_min, 3) + ", " + Num(options.omega_max, 3) +
+             "]: its jump down lies below omega_min";
+      r.folds.clear();
+      for (ResponseEvent f : low.folds) {
+        f.jump = "up";
+        r.folds.push_back(f);
+      }
+    }
     if (json_) {
       nlohmann::json folds = nlohmann::json::array();
       for (const auto& f : r.folds) folds.push_back(EventJson(f, scales));
@@ -384,12 +407,14 @@ class JumpsCommand final : public ResponseCommandBase {
       const std::string warning = ContactLossWarning(r, method_ == "shooting");
       PrintJson({{"sigma", sigma}, {"zeta", zeta}, {"method", method_}, {"folds", folds},
                  {"grazing", grazing}, {"summary", r.summary.BriefReport()},
+                 {"note", note},
                  {"warnings", warning.empty() ? nlohmann::json::array() : nlohmann::json::array({warning})}});
       return kExitOk;
     }
     std::cout << "Jumps (" << (method_ == "shooting" ? "shooting" : "harmonic balance")
               << "): sigma = " << Num(sigma) << ", zeta = " << Num(zeta) << "\n";
     FrfCommand::PrintEvents(r, scales);
+    if (!note.empty()) std::cout << "note: " << note << "\n";
     if (const std::string warning = ContactLossWarning(r, method_ == "shooting"); !warning.empty()) {
       std::cout << "warning: " << warning << "\n";
     }

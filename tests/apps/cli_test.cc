@@ -15,6 +15,7 @@
 #include <string>
 
 #include "hertzcont/analytic/exact_backbone.h"
+#include "hertzcont/periodic/frequency_response.h"
 
 namespace {
 
@@ -198,6 +199,28 @@ TEST(Cli, JumpsJsonGivesBothFoldsWithTheirDirections) {
     }
   }
   EXPECT_TRUE(j["warnings"].empty());
+}
+
+TEST(Cli, JumpsFarAboveContactLossGivesTheJumpUpAndSaysWhereTheJumpDownIs) {
+  // sigma = 0.03, zeta = 0.005 (2.3 sigma_star): the bouncing resonance leans past omega = 0.2
+  // without folding back, so only the small-amplitude branch's jump up lies in the window.
+  const Result r = RunCli("jumps --sigma 0.03 --zeta 0.005 --method shooting --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["folds"].size(), 1u);
+  EXPECT_EQ(j["folds"][0]["jump"], "up");
+  EXPECT_NE(j["note"].get<std::string>().find("jump down lies below"), std::string::npos);
+  // That fold's orbit keeps contact (eta_min = -0.75), where harmonic balance is exact to its
+  // truncation: the same fold by HB, independently (measured 1.6e-12 apart; bound 1e-8).
+  hertzcont::FrequencyResponseOptions hb;
+  hb.omega_min = 0.9;
+  hb.omega_max = 1.0;
+  hb.stability = false;
+  hb.continuation.stop_after_folds = 1;
+  const hertzcont::FrequencyResponse h = hertzcont::HertzFrequencyResponse(0.03, 0.005, hb);
+  ASSERT_EQ(h.folds.size(), 1u) << h.BriefReport();
+  EXPECT_NEAR(j["folds"][0]["omega"].get<double>(), h.folds[0].omega, 1e-8);
+  EXPECT_GT(j["folds"][0]["eta_min"].get<double>(), -1.5);
 }
 
 TEST(Cli, JumpsLocusMeetsAtTheCusp) {
