@@ -51,6 +51,22 @@ void HertzContact::NaturalForce(const Vector& q, const Vector& v, Vector* f, Mat
   Force(q, v, open ? 1u : 0u, f, df_dq, df_dv);
 }
 
+void HertzContact::NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f,
+                                       Matrix* df_dq, Matrix* df_dv) const {
+  const bool jacobians = df_dq != nullptr && df_dv != nullptr;
+  const double damping = 2.0 * zeta_;
+  for (int j = 0; j < q.cols(); ++j) {
+    // As NaturalForce: open below zero compression, and at zero compression when separating.
+    const double u = 1.0 + 2.0 * q(0, j) / 3.0;
+    const bool open = u < 0.0 || (u == 0.0 && v(0, j) < 0.0);
+    const double root = open ? 0.0 : std::sqrt(u);
+    (*f)(0, j) = open ? 0.0 : u * root + damping * v(0, j);
+    if (!jacobians) continue;
+    (*df_dq)(0, j) = root;
+    (*df_dv)(0, j) = open ? 0.0 : damping;
+  }
+}
+
 void HertzContact::Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const {
   if (gap != nullptr) {
     gap->resize(1);

@@ -29,6 +29,8 @@ class HertzContact final : public Oscillator {
   bool IsForceFree(ContactState s) const override { return (s & 1u) != 0; }
   void NaturalForce(const Vector& q, const Vector& v, Vector* f, Matrix* df_dq,
                     Matrix* df_dv) const override;
+  void NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f, Matrix* df_dq,
+                           Matrix* df_dv) const override;
 
   /// Elastic force F(eta) = max(0, 1 + 2 eta/3)^{3/2}.
   static double ElasticForce(double eta);

@@ -48,6 +48,12 @@ class Oscillator {
   /// generic path's temporaries).
   virtual void NaturalForce(const Vector& q, const Vector& v, Vector* f, Matrix* df_dq,
                             Matrix* df_dv) const;
+  /// NaturalForce at N samples at once: q, v and f are n x N (one column per sample); the
+  /// Jacobians, where non-null, n*n x N with df_d/dq_l in row d*n + l. Outputs must already
+  /// have their sizes. Harmonic balance calls this at every evaluation; models override it
+  /// where a per-sample virtual call with small vectors would dominate.
+  virtual void NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f, Matrix* df_dq,
+                                   Matrix* df_dv) const;
 };
 
 }  // namespace hertzcont

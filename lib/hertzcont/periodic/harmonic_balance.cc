@@ -27,7 +27,7 @@ inline int B(int k) { return 2 * k; }
 // per (n, H, N), reused by every Evaluate.
 struct HarmonicBalance::Work {
   int n = 0, m = 0, samples = 0;
-  Matrix q, dq_dphi, f, df_dq, df_dv;  // n x N (df_*: n*n x N, row d*n + l)
+  Matrix q, dq_dphi, v, f, df_dq, df_dv;  // n x N (df_*: n*n x N, row d*n + l)
   Vector qj, vj, fj;
   Matrix dq, dv;
   // Tabulated spectra of one (d, l) block of df/dq (re, im) and df/dv (vre, vim), -2H..2H.
@@ -39,6 +39,7 @@ struct HarmonicBalance::Work {
     samples = n_samples;
     q.resize(n, samples);
     dq_dphi.resize(n, samples);
+    v.resize(n, samples);
     f.resize(n, samples);
     df_dq.resize(n * n, samples);
     df_dv.resize(n * n, samples);
@@ -137,20 +138,9 @@ void HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians)
       for (int j = 0; j < samples_; ++j) target(d, j) = real[static_cast<size_t>(j)];
     }
   }
-  for (int j = 0; j < samples_; ++j) {
-    w.qj = w.q.col(j);
-    w.vj = omega * w.dq_dphi.col(j);
-    model_.NaturalForce(w.qj, w.vj, &w.fj, with_jacobians ? &w.dq : nullptr,
-                        with_jacobians ? &w.dv : nullptr);
-    w.f.col(j) = w.fj;
-    if (!with_jacobians) continue;
-    for (int d = 0; d < n_; ++d) {
-      for (int l = 0; l < n_; ++l) {
-        w.df_dq(d * n_ + l, j) = w.dq(d, l);
-        w.df_dv(d * n_ + l, j) = w.dv(d, l);
-      }
-    }
-  }
+  w.v.noalias() = omega * w.dq_dphi;
+  model_.NaturalForceSamples(w.q, w.v, &w.f, with_jacobians ? &w.df_dq : nullptr,
+                             with_jacobians ? &w.df_dv : nullptr);
 }
 
 double HarmonicBalance::ScaleAt(double lambda) const {
