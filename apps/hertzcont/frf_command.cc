@@ -330,10 +330,11 @@ class FrfCommand final : public ResponseCommandBase {
                 << " (" << Num(scales.Load(f.orbit.ft_rms), 6) << " N)\n";
     }
     for (const ResponseEvent& e : r.events) {
-      if (e.type != "period-doubling") continue;
-      std::cout << "period doubling (a multiplier through -1): omega = " << Num(e.omega, 12) << " ("
-                << Num(scales.FrequencyHz(e.omega), 10) << " Hz)"
-                << (e.located ? "" : " (not located to tolerance)") << "\n";
+      if (e.type != "period-doubling" && e.type != "branch-point") continue;
+      std::cout << (e.type == "period-doubling" ? "period doubling (a multiplier through -1)"
+                                                : "branch point (another branch crosses)")
+                << ": omega = " << Num(e.omega, 12) << " (" << Num(scales.FrequencyHz(e.omega), 10)
+                << " Hz)" << (e.located ? "" : " (not located to tolerance)") << "\n";
     }
     for (const ResponseEvent& g : r.grazing) {
       if (!g.located) {

@@ -65,10 +65,50 @@ TEST(Continue, TracesTheCubicThroughBothFoldsAndLocatesThem) {
     }
   }
   EXPECT_EQ(folds, 2);
-  EXPECT_EQ(crossings, 1);
+  EXPECT_EQ(crossings, 1);  // and no branch point: the orientation keeps its sign at folds
+  for (const BranchPoint& p : branch.points) {
+    EXPECT_NE(p.orientation, 0);
+    EXPECT_EQ(p.orientation, branch.points.front().orientation) << p.lambda;
+  }
   // Every point is on the curve.
   for (const BranchPoint& p : branch.points) {
     EXPECT_NEAR(std::pow(p.u[0], 3) - p.u[0] + p.lambda, 0.0, 1e-10);
+  }
+}
+
+// F(x, lambda) = x (lambda - x): the branches x = 0 and x = lambda cross at the origin, a
+// transcritical branch point where det [F_x F_lambda; t^T] changes sign on either branch.
+class Transcritical final : public ContinuationProblem {
+ public:
+  int num_unknowns() const override { return 1; }
+  bool Evaluate(const Vector& u, double lambda, Vector* f, Matrix* ju, Vector* jl) const override {
+    const double x = u[0];
+    if (f != nullptr) *f = Vector::Constant(1, x * (lambda - x));
+    if (ju != nullptr) *ju = Matrix::Constant(1, 1, lambda - 2.0 * x);
+    if (jl != nullptr) *jl = Vector::Constant(1, x);
+    return true;
+  }
+};
+
+TEST(Continue, LocatesTheBranchPointOnBothCrossingBranches) {
+  Transcritical problem;
+  ContinuationOptions options;
+  options.lambda_min = -1.0;
+  options.lambda_max = 1.0;
+  options.max_step = 0.1;
+  for (const double x0 : {0.0, -1.0}) {  // the branch x = 0, then x = lambda
+    const Branch branch = Continue(problem, Vector::Constant(1, x0), -1.0, options);
+    ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
+        << branch.summary.BriefReport();
+    ASSERT_EQ(branch.events.size(), 1u) << x0;
+    const Event& e = branch.events.front();
+    EXPECT_EQ(e.type, EventType::kBranchPoint);
+    EXPECT_EQ(e.monitor, -2);
+    EXPECT_TRUE(e.located);
+    // Bisected to an arclength bracket of 1e-9 (lambda within that times t_lambda).
+    EXPECT_NEAR(e.point.lambda, 0.0, 1e-9);
+    EXPECT_NEAR(e.point.u[0], 0.0, 1e-9);
+    EXPECT_EQ(branch.points.front().orientation, -branch.points.back().orientation);
   }
 }
 

@@ -308,6 +308,41 @@ FrequencyResponse TongueCurve(PeriodicMethod method) {
   return HertzFrequencyResponse(0.6, 0.01, options);
 }
 
+TEST(PeriodDoubling, IsABranchPointOfTheTwoPeriodMap) {
+  // As fixed points of P^2 the period-1 orbits meet the period-2 branch at each doubling (a
+  // pitchfork): the bordered determinant's sign changes there, which the driver locates as a
+  // branch point, independently of the det(M + I) monitor that finds the doublings of P
+  // (1.968733484 and 2.023187559, to 1e-11 by both methods). On the toy transcritical
+  // problem (continue_test) the same location reaches the 1e-9 bracket.
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.shooting.periods = 2;
+  options.stability = false;
+  options.omega_min = 2.0;
+  options.omega_max = 2.05;
+  options.continuation.max_step = 0.02;
+  const FrequencyResponse r = HertzFrequencyResponse(0.6, 0.01, options);
+  ASSERT_TRUE(r.ok()) << r.BriefReport();
+  int branch_points = 0;
+  for (const ResponseEvent& e : r.events) {
+    if (e.type != "branch-point") continue;
+    ++branch_points;
+    std::printf("branch point at %.12f (bracket %.2e, located %d)\n", e.omega, e.bracket, e.located);
+    // Bisection stops where the correctors fail: near a pitchfork the hyperplane also cuts the
+    // period-2 branch, and shooting's residual noise (~1e-10) swamps the nearly singular
+    // system within ~4e-5 of it (measured bracket 7.8e-5, so reported unlocated). Inverse
+    // quadratic interpolation of t . w over the last three corrections still puts it 9e-9
+    // from the doubling.
+    EXPECT_LT(e.bracket, 1e-3);
+    EXPECT_NEAR(e.omega, 2.023187559, 2e-8);
+    // P^2 has the multiplier +1 there (P's -1, squared).
+    ASSERT_FALSE(e.multipliers.empty());
+    EXPECT_NEAR(std::abs(e.multipliers.front()), 1.0, 1e-6);
+  }
+  EXPECT_EQ(branch_points, 1);
+  EXPECT_TRUE(r.folds.empty());
+}
+
 // The period-2 branch born at a doubling of TongueCurve, by shooting on [omega_min, 2.2].
 FrequencyResponse DoubledBranch(const ResponseEvent& doubling, double omega_min) {
   FrequencyResponseOptions options;

@@ -14,14 +14,19 @@ struct BranchPoint {
   Vector tangent;          ///< unit tangent (du/ds, dlambda/ds), size n + 1
   Vector monitors;         ///< the problem's test functions at this point
   int newton_iterations{};
+  /// sign(t . w), w the null vector of [F_u F_lambda] that the bordered determinant defines
+  /// (det [F_u F_lambda; b^T] = b . w): it keeps its sign through folds and changes it at
+  /// simple branch points. 0 where unknown.
+  int orientation{};
 };
 
-enum class EventType { kFold, kGrazing, kStabilityChange, kPeriodDoubling, kOther };
+/// kBranchPoint: another branch crosses this one (the orientation changes sign).
+enum class EventType { kFold, kGrazing, kStabilityChange, kPeriodDoubling, kBranchPoint, kOther };
 
 /// A special point found between two branch points.
 struct Event {
   EventType type{};
-  int monitor{-1};        ///< index of the monitor (-1 for folds)
+  int monitor{-1};        ///< index of the monitor (-1 folds, -2 branch points)
   int after_point{};      ///< the event lies between points[after_point] and the next
   BranchPoint point;      ///< the located point (tangent included)
   bool located{};         ///< true when the bracket reached event_tolerance

@@ -29,6 +29,8 @@ struct ContinuationOptions {
   /// Folds among the events (false: only the monitors' sign changes are located, e.g. on a
   /// path that only searches for a grazing orbit).
   bool locate_folds{true};
+  /// Branch points among the events (where the bordered Jacobian's determinant changes sign).
+  bool locate_branch_points{true};
   /// Stop once this many folds have been located (0: never), e.g. to find two jumps quickly.
   int stop_after_folds{0};
   /// Events are bisected along the branch until the arclength bracket is below this...

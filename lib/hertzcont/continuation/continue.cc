@@ -142,6 +142,25 @@ bool TangentFromLastFactorisation(Workspace& ws, Vector* t) {
   return true;
 }
 
+// sign(t . w) from the last factorisation of [F_u F_lambda; b^T] (BranchPoint::orientation):
+// det = b . w and t is parallel to w, so sign(t . w) = sign(det) sign(b . t). The determinant's
+// sign is the permutation's times the signs of U's diagonal (its magnitude would overflow).
+int Orientation(const Workspace& ws, const Vector& border, const Vector& t,
+                double* log_abs_det = nullptr) {
+  const auto& lu = ws.lu.matrixLU();
+  int sign = ws.lu.permutationP().determinant() > 0 ? 1 : -1;
+  double log_sum = 0.0;
+  for (int i = 0; i < lu.rows(); ++i) {
+    if (!(lu(i, i) != 0.0)) return 0;
+    if (lu(i, i) < 0.0) sign = -sign;
+    log_sum += std::log(std::abs(lu(i, i)));
+  }
+  // |det| with the border's component along t divided out: |t . w| itself.
+  if (log_abs_det != nullptr) log_abs_det[0] = log_sum - std::log(std::abs(border.dot(t)));
+  const double along = border.dot(t);
+  return along > 0.0 ? sign : along < 0.0 ? -sign : 0;
+}
+
 Vector MonitorsAt(const ContinuationProblem& problem, const Vector& y) {
   Vector values;
   const int n = static_cast<int>(y.size()) - 1;
@@ -183,11 +202,15 @@ struct Segment {
            (-2 * x3 + 3 * x2) * (*yb) + (x3 - x2) * s_end * (*tb);
   }
 
-  bool At(double s, Vector* y, Vector* t) const {
+  bool At(double s, Vector* y, Vector* t, int* orientation = nullptr,
+          double* log_abs_det = nullptr) const {
     int iterations = 0;
     const Vector pred = Predictor(s);
     if (!Correct(problem, ws, ta, pred, options, y, &iterations)) return false;
-    return t == nullptr || TangentFromLastFactorisation(ws, t);
+    if (t == nullptr) return true;
+    if (!TangentFromLastFactorisation(ws, t)) return false;
+    if (orientation != nullptr) *orientation = Orientation(ws, ta, *t, log_abs_det);
+    return true;
   }
 };
 
@@ -261,6 +284,9 @@ std::vector<std::pair<int, std::pair<double, double>>> SignChanges(
   const double a_lambda = a.tangent[a.tangent.size() - 1];
   const double b_lambda = b.tangent[b.tangent.size() - 1];
   if (options.locate_folds && a_lambda * b_lambda < 0.0) changes.push_back({-1, {a_lambda, b_lambda}});
+  if (options.locate_branch_points && a.orientation * b.orientation < 0) {
+    changes.push_back({-2, {a.orientation, b.orientation}});
+  }
   for (int i = 0; i < a.monitors.size() && i < b.monitors.size(); ++i) {
     if (a.monitors[i] * b.monitors[i] < 0.0) changes.push_back({i, {a.monitors[i], b.monitors[i]}});
   }
@@ -284,32 +310,106 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     // smallest, the segment's ends included: a fold's end point often lies close to it.
     BranchPoint best = std::abs(values.first) <= std::abs(values.second) ? a : b;
     double best_value = std::min(std::abs(values.first), std::abs(values.second));
+    // Branch points: the orientation's sign, bisected, and |t . w| for the final interpolation.
+    int orientation = 0;
+    double log_abs_det = 0.0;
     const auto g = [&](double s, double* value) {
       last_s = NAN;
-      if (!segment.At(s, &y, &t)) return false;
+      if (!segment.At(s, &y, &t, &orientation, &log_abs_det)) return false;
       last_s = s;
-      *value = which < 0 ? t[n] : MonitorsAt(problem, y)[which];
+      *value = which == -1 ? t[n] : which == -2 ? orientation : MonitorsAt(problem, y)[which];
       if (std::abs(*value) < best_value) {
         best_value = std::abs(*value);
         best = MakePoint(problem, y, t, 0);
+        best.orientation = orientation;
       }
       return true;
     };
     double root = 0.5 * h, bracket = h;
     // At a fold lambda is stationary: lambda(s) - lambda_fold ~ t_lambda^2 / (2 lambda''), so a
     // tangent component below fold_tangent_tolerance pins lambda far below it.
-    const double value_tolerance = which < 0 ? options.fold_tangent_tolerance : 0.0;
-    const bool found = FindRoot(g, 0.0, values.first, h, values.second, options.event_tolerance,
-                                &root, &bracket, value_tolerance);
+    const double value_tolerance = which == -1 ? options.fold_tangent_tolerance : 0.0;
+    bool found = false;
+    if (which == -2) {
+      // Bisection on the orientation's sign. Close to a branch point the hyperplane also cuts
+      // the crossing branch, so correctors there may fail (the closer, the likelier): the
+      // bracket reached by then is the result, located if it met the tolerance.
+      // t . w is smooth with a simple root at the branch point: the last three corrections
+      // (both sides included) give it by inverse quadratic interpolation, third-order
+      // accurate, however far the bisection got before its correctors failed.
+      double lo = 0.0, hi = h;
+      struct Sample {
+        double s, value;  // value: t . w relative to the first correction's
+        Vector y, t;
+      };
+      std::vector<Sample> samples;
+      double log_reference = NAN;
+      while (hi - lo > options.event_tolerance) {
+        const double mid = 0.5 * (lo + hi);
+        double sign = 0.0;
+        if (!g(mid, &sign) || sign == 0.0) break;
+        if (std::isnan(log_reference)) log_reference = log_abs_det;
+        (sign == values.first ? lo : hi) = mid;
+        samples.push_back({mid, sign * std::exp(log_abs_det - log_reference), y, t});
+      }
+      bracket = hi - lo;
+      const size_t k = samples.size();
+      const bool both_sides =
+          k >= 2 && std::any_of(samples.begin(), samples.end(), [&](const Sample& x) {
+            return (x.value > 0.0) != (samples.back().value > 0.0);
+          });
+      if (k >= 3 && both_sides) {
+        const Sample* p[3] = {&samples[k - 3], &samples[k - 2], &samples[k - 1]};
+        double weights[3];
+        double root_s = 0.0;
+        for (int i = 0; i < 3; ++i) {
+          double w = 1.0;
+          for (int j = 0; j < 3; ++j) {
+            if (j != i) w *= -p[j]->value / (p[i]->value - p[j]->value);
+          }
+          root_s += w * p[i]->s;
+        }
+        if (!(root_s >= lo && root_s <= hi)) root_s = 0.5 * (lo + hi);
+        // The state at root_s: Lagrange interpolation in s through the same three points.
+        for (int i = 0; i < 3; ++i) {
+          double w = 1.0;
+          for (int j = 0; j < 3; ++j) {
+            if (j != i) w *= (root_s - p[j]->s) / (p[i]->s - p[j]->s);
+          }
+          weights[i] = w;
+        }
+        const Vector yi = weights[0] * p[0]->y + weights[1] * p[1]->y + weights[2] * p[2]->y;
+        const Vector ti =
+            (weights[0] * p[0]->t + weights[1] * p[1]->t + weights[2] * p[2]->t).normalized();
+        root = root_s;
+        best = MakePoint(problem, yi, ti, 0);
+      } else if (k >= 1) {
+        root = samples.back().s;
+        best = MakePoint(problem, samples.back().y, samples.back().t, 0);
+      }
+      // Located: bisected to the tolerance, or interpolated from a bracket below 1e-4 of the
+      // segment (the interpolation's error then is of the order of the bracket cubed).
+      found = bracket <= options.event_tolerance || (k >= 3 && both_sides && bracket <= 1e-4 * h);
+    } else {
+      found = FindRoot(g, 0.0, values.first, h, values.second, options.event_tolerance, &root,
+                       &bracket, value_tolerance);
+    }
     Event event;
-    event.type = which < 0 ? EventType::kFold : TypeOf(problem.monitor_kind(which));
+    event.type = which == -1   ? EventType::kFold
+                 : which == -2 ? EventType::kBranchPoint
+                               : TypeOf(problem.monitor_kind(which));
     event.monitor = which;
     event.after_point = index;
     event.located = found;
     event.bracket = bracket;
-    if (found && (root == last_s || segment.At(root, &y, &t))) {
+    if (which == -2) {
+      // The last point corrected, within the bracket of the branch point (a corrector at the
+      // bracket's centre would be the likeliest to fail).
+      event.point = best;
+    } else if (found && (root == last_s || segment.At(root, &y, &t, &orientation))) {
       event.point = MakePoint(problem, y, t, 0);
-      if (which < 0) event.located = event.located || std::abs(t[n]) <= options.fold_tangent_tolerance;
+      event.point.orientation = orientation;
+      if (which == -1) event.located = event.located || std::abs(t[n]) <= options.fold_tangent_tolerance;
     } else {
       event.located = false;
       event.point = best;
@@ -441,6 +541,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     return finish(ContinuationTermination::kInitialPointFailed, "no tangent at the first point");
   }
   branch.points.push_back(MakePoint(problem, y, t, iterations));
+  branch.points.back().orientation = Orientation(ws, orientation, t);
   if (observer != nullptr && !observer->OnPoint(branch.points.back(), 0)) {
     return finish(ContinuationTermination::kMaxPoints, "stopped by the observer");
   }
@@ -455,6 +556,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     const bool corrected = Correct(problem, ws, t, predictor, options, &y_new, &iterations);
     summary.newton_iterations += iterations;
     bool accepted = corrected && TangentFromLastFactorisation(ws, &t_new);
+    int orientation_new = accepted ? Orientation(ws, t, t_new) : 0;
     const double angle = accepted ? std::acos(std::clamp(t.dot(t_new), -1.0, 1.0)) : 0.0;
     if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
     // A resolved step moves the corrector about curvature h^2 / 2 off the predictor; a jump
@@ -503,11 +605,13 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
                       "bound lambda = " + FormatValue(bound));
       }
       if (t_new.dot(t) < 0.0) t_new = -t_new;
+      orientation_new = Orientation(ws, normal, t_new);
       y_new[ws.n] = bound;  // exact, not to rounding
       summary.newton_iterations += iterations;
       h_used = s_bound;
     }
     BranchPoint point = MakePoint(problem, y_new, t_new, iterations);
+    point.orientation = orientation_new;
     // Carries a point (and its tangent) to the current discretisation and corrects it there.
     const auto carry = [&](BranchPoint* p) {
       ws.Resize(problem.num_unknowns());
@@ -523,6 +627,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
         return false;
       }
       *p = MakePoint(problem, yc, tc, carried_iterations);
+      p->orientation = Orientation(ws, tangent, tc);
       return true;
     };
     const auto refinement_failed = [&](double lambda) {

@@ -59,10 +59,11 @@ void AssembleEvents(
       case EventType::kGrazing: event.type = "grazing"; break;
       case EventType::kStabilityChange: event.type = "stability-change"; break;
       case EventType::kPeriodDoubling: event.type = "period-doubling"; break;
+      case EventType::kBranchPoint: event.type = "branch-point"; break;
       case EventType::kOther: event.type = "other"; break;
     }
     if (e.type == EventType::kStabilityChange || e.type == EventType::kPeriodDoubling ||
-        e.type == EventType::kFold) {
+        e.type == EventType::kFold || e.type == EventType::kBranchPoint) {
       event.multipliers = multipliers(e.point);
       // Hill's method has no period-doubling monitor of its own: a stability change whose
       // critical multiplier is real and negative is one.
@@ -73,8 +74,8 @@ void AssembleEvents(
     }
     response->events.push_back(event);
   }
-  // A fold or a period doubling is itself a stability change (a multiplier crosses the unit
-  // circle there): report it once.
+  // A fold, a period doubling or a branch point is itself a stability change (a multiplier
+  // crosses the unit circle there): report it once.
   // (With shooting a period doubling is found by both its own monitor and the stability one.)
   std::vector<ResponseEvent> kept;
   for (const ResponseEvent& e : response->events) {
@@ -84,7 +85,8 @@ void AssembleEvents(
     const bool at_fold_or_doubling =
         e.type == "stability-change" &&
         std::any_of(response->events.begin(), response->events.end(), [&](const ResponseEvent& f) {
-          return (f.type == "fold" || f.type == "period-doubling") && std::abs(f.omega - e.omega) < 1e-6;
+          return (f.type == "fold" || f.type == "period-doubling" || f.type == "branch-point") &&
+                 std::abs(f.omega - e.omega) < 1e-6;
         });
     if (!duplicate && !at_fold_or_doubling) kept.push_back(e);
   }
