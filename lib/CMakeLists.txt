@@ -17,6 +17,7 @@ add_library(hertzcont
   hertzcont/periodic/harmonic_balance.cc
   hertzcont/periodic/frequency_response.cc
   hertzcont/periodic/shooting.cc
+  hertzcont/periodic/multiple_shooting.cc
   hertzcont/periodic/two_parameter.cc
   hertzcont/periodic/contact_loss.cc
   hertzcont/periodic/backbone.cc

@@ -79,6 +79,9 @@ class ResponseCommandBase : public Command {
     sub->add_option("--tolerance", tolerance_, "truncation tolerance of the adapted H")
         ->capture_default_str();
     sub->add_option("--max-points", max_points_, "continuation points at most")->capture_default_str();
+    sub->add_option("--segments", segments_,
+                    "with --method shooting: segments per period (multiple shooting)")
+        ->capture_default_str();
     rig_.Register(sub);
     sub->add_flag("--json", json_, "one JSON document on stdout");
   }
@@ -89,6 +92,11 @@ class ResponseCommandBase : public Command {
                   max_harmonics_, "lie in [--harmonics, 4096]");
     RequireOption(tolerance_ > 0.0 && tolerance_ < 1e-2, "--tolerance", tolerance_, "lie in (0, 1e-2)");
     RequireOption(max_points_ >= 2, "--max-points", max_points_, "be >= 2");
+    RequireOption(segments_ >= 1 && segments_ <= 64, "--segments", segments_, "lie in [1, 64]");
+    if (segments_ > 1 && method_ != "shooting") {
+      throw std::invalid_argument("--segments = " + std::to_string(segments_) +
+                                  " needs --method shooting");
+    }
     FrequencyResponseOptions o;
     o.method = method_ == "shooting" ? PeriodicMethod::kShooting : PeriodicMethod::kHarmonicBalance;
     o.omega_min = omega_min;
@@ -100,6 +108,7 @@ class ResponseCommandBase : public Command {
     if (fixed_harmonics_) o.harmonic_balance.min_harmonics = harmonics_;
     o.harmonic_balance.truncation_tolerance = tolerance_;
     o.continuation.max_points = max_points_;
+    o.shooting_segments = segments_;
     return o;
   }
 
@@ -138,6 +147,7 @@ class ResponseCommandBase : public Command {
   int max_harmonics_{128};
   double tolerance_{1e-9};
   int max_points_{5000};
+  int segments_{1};
   RigArguments rig_;
 };
 

@@ -106,6 +106,8 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"contact-loss --zeta-min 0.004 --zeta-max 0.005 --threads 0", "--threads = 0"},
       {"contact-loss --zeta-min 0.004 --zeta-max 0.005 --zeta-steps 1", "--zeta-steps = 1"},
       {"jumps --tolerance 0", "--tolerance = 0"},
+      {"frf --method shooting --segments 0", "--segments = 0"},
+      {"frf --segments 4", "--segments = 4"},
       {"floquet --sigma 0.013 --zeta 0.005", "--omega"},
       {"floquet --omega 1.6", "--omega-max = 1.5"},
       {"floquet --omega 0.97 --omega-min 0.98", "--omega-min = 0.98"},

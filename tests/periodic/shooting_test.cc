@@ -13,6 +13,7 @@
 #include "hertzcont/ode/time_integrator.h"
 #include "hertzcont/periodic/frequency_response.h"
 #include "hertzcont/periodic/harmonic_balance.h"
+#include "hertzcont/periodic/multiple_shooting.h"
 
 namespace hertzcont {
 namespace {
@@ -20,7 +21,7 @@ namespace {
 // Central differences of the residual against the analytic Jacobians. The flow is computed
 // at rtol 1e-13: its noise (event location, step selection) stays near 1e-12, so with
 // h = 1e-4 the rounding part is ~1e-8 and the truncation part h^2 |R'''| ~ 1e-7.
-void ExpectJacobiansMatch(const Shooting& shooting, const Vector& u, double lambda,
+void ExpectJacobiansMatch(const ContinuationProblem& shooting, const Vector& u, double lambda,
                           double tolerance) {
   Vector r, jl;
   Matrix j;
@@ -77,6 +78,59 @@ TEST(Shooting, SaltationCorrectedMonodromyMatchesFiniteDifferencesAcrossImpacts)
   ExpectJacobiansMatch(Shooting(model, HertzContact::Load(1.0, 0.8), Tight(),
                                 Shooting::Parameter::kForcingScale),
                        u, 0.5, 1e-6);
+}
+
+TEST(MultipleShooting, JacobiansMatchFiniteDifferencesAcrossImpacts) {
+  // Three segments on the impacting orbit: each segment's monodromy with its saltation, the
+  // cyclic -I blocks, and d/domega with the segment times moving with the period.
+  const HertzContact model(0.05);
+  const PeriodicResponse steady =
+      FindSteadyState(model, HertzContact::Load(0.5, 0.8), Vector::Zero(1), Vector::Zero(1));
+  ASSERT_TRUE(steady.summary.converged());
+  Vector x0(2);
+  x0 << steady.start.q[0], steady.start.v[0];
+  const MultipleShooting omega(model, HertzContact::Load(0.5, 0.8), 3, Tight());
+  const Vector u = omega.Spread(x0, 0.8) + Vector::Constant(6, 1e-3);  // off the orbit
+  ExpectJacobiansMatch(omega, u, 0.8, 1e-6);
+  ExpectJacobiansMatch(MultipleShooting(model, HertzContact::Load(1.0, 0.8), 3, Tight(),
+                                        Shooting::Parameter::kForcingScale),
+                       u, 0.5, 1e-6);
+}
+
+TEST(MultipleShooting, FindsTheSingleShootingOrbitAndItsMultipliers) {
+  const HertzContact model(0.05);
+  const PeriodicResponse steady =
+      FindSteadyState(model, HertzContact::Load(0.5, 0.8), Vector::Zero(1), Vector::Zero(1));
+  ASSERT_TRUE(steady.summary.converged());
+  Vector x0(2);
+  x0 << steady.start.q[0], steady.start.v[0];
+  const Shooting single(model, HertzContact::Load(0.5, 0.8));
+  ASSERT_TRUE(SolveAtFixedLambda(single, 0.8, &x0));
+  for (const int segments : {2, 5}) {
+    const MultipleShooting multiple(model, HertzContact::Load(0.5, 0.8), segments);
+    Vector u = multiple.Spread(x0, 0.8) + Vector::Constant(2 * segments, 0.01);
+    ASSERT_TRUE(SolveAtFixedLambda(multiple, 0.8, &u)) << segments;
+    // The same orbit, to the integrator's accuracy (rtol 1e-11).
+    EXPECT_LT((u.head(2) - x0).lpNorm<Eigen::Infinity>(), 1e-8) << segments;
+    const auto a = single.FloquetMultipliers(x0, 0.8), b = multiple.FloquetMultipliers(u, 0.8);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_LT(std::abs(a[i] - b[i]), 1e-8) << segments;
+  }
+}
+
+TEST(MultipleShooting, BenchmarkCurveHasTheReferenceFolds) {
+  // Through the same continuation driver, four segments per period: AUTO-07p's folds
+  // (data/reference/public_checks.json) as single shooting finds them (7e-11 and 9e-12).
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.shooting_segments = 4;
+  options.stability = false;
+  const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
+  ASSERT_TRUE(r.ok()) << r.BriefReport();
+  ASSERT_EQ(r.folds.size(), 2u);
+  EXPECT_NEAR(r.folds[0].omega, 0.956378235770, 1e-9);
+  EXPECT_NEAR(r.folds[1].omega, 0.983393310361, 1e-9);
+  EXPECT_EQ(r.points.front().harmonics.size(), 2);  // reported by the section's state
 }
 
 TEST(Shooting, ImpactingOrbitMatchesALongCvodeRun) {

@@ -10,6 +10,7 @@
 #include "hertzcont/continuation/continue.h"
 #include "hertzcont/core/check.h"
 #include "hertzcont/model/hertz_contact.h"
+#include "hertzcont/periodic/multiple_shooting.h"
 
 namespace hertzcont {
 namespace {
@@ -27,7 +28,9 @@ bool FrequencyResponseOptions::IsValid(std::string* why) const {
          CheckField(std::isfinite(omega_min) && omega_min > 0.0, "omega_min", omega_min,
                     "be > 0", why) &&
          CheckField(std::isfinite(omega_max) && omega_max > omega_min, "omega_max", omega_max,
-                    "be > omega_min", why);
+                    "be > omega_min", why) &&
+         CheckField(shooting_segments >= 1 && shooting_segments <= 64, "shooting_segments",
+                    shooting_segments, "lie in [1, 64]", why);
 }
 
 std::string FrequencyResponse::BriefReport() const {
@@ -184,7 +187,17 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
     ContinuationOptions c = continuation;
     c.newton_tolerance =
         std::max(c.newton_tolerance, 100.0 * shooting_options.integrator.relative_tolerance);
-    const Branch branch = Continue(problem, u0, omega_start, c, observer);
+    Branch branch;
+    if (options.shooting_segments > 1) {
+      MultipleShooting multiple(model, HertzContact::Load(sigma, 0.0), options.shooting_segments,
+                                shooting_options);
+      branch = Continue(multiple, multiple.Spread(u0, omega_start), omega_start, c, observer);
+      // Reported as single shooting's: by the state at the section, the first segment's.
+      for (BranchPoint& p : branch.points) p.u = Vector(p.u.head(2));
+      for (Event& e : branch.events) e.point.u = Vector(e.point.u.head(2));
+    } else {
+      branch = Continue(problem, u0, omega_start, c, observer);
+    }
     response.summary = branch.summary;
     const auto summarize = [&](const BranchPoint& p) {
       return SummaryOf(model, problem.Analyse(p.u, p.lambda));

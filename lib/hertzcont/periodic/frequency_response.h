@@ -33,6 +33,9 @@ struct FrequencyResponseOptions {
   /// are the primary resonance's wherever it leans (far left when the contact bounces), while
   /// from below the superharmonic resonances near omega = 1/2, 1/3, ... add folds of their own.
   bool from_above{false};
+  /// Shooting only: segments per period (1: single shooting; > 1: MultipleShooting, whose
+  /// points are reported by their first segment's state, at the section).
+  int shooting_segments{1};
 
   bool IsValid(std::string* why) const;
 };

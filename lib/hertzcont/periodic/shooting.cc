@@ -65,19 +65,24 @@ ShootingFlow Shooting::Flow(const Vector& u, double lambda) const {
 }
 
 ShootingFlow Shooting::FlowTo(const Vector& u, double omega, double scale, double t_end) const {
+  const double period = options_.periods * 2.0 * std::numbers::pi / omega;
+  const double t_start = options_.section_time;
+  // Over a whole period the end time itself depends on omega: dT/domega = -T / omega.
+  if (!(t_end > 0.0)) return FlowBetween(u, omega, scale, t_start, t_start + period, 0.0, -period / omega);
+  return FlowBetween(u, omega, scale, t_start, t_end, 0.0, 0.0);
+}
+
+ShootingFlow Shooting::FlowBetween(const Vector& u, double omega, double scale, double t_start,
+                                   double t_end, double d_start_d_omega,
+                                   double d_end_d_omega) const {
   ShootingFlow flow;
   const int n = n_, n2 = 2 * n;
   if (!(omega > 0.0) || !std::isfinite(scale) || u.size() != n2) {
     flow.message = "bad state, omega or scale";
     return flow;
   }
-  const double period = options_.periods * 2.0 * std::numbers::pi / omega;
-  const double t_start = options_.section_time;
-  // Over a whole period the end time itself depends on omega: dT/domega = -T / omega.
-  const bool whole_period = !(t_end > 0.0);
-  if (whole_period) t_end = t_start + period;
   if (!(t_end > t_start)) {
-    flow.message = "t_end = " + FormatValue(t_end) + " is not after the section time";
+    flow.message = "t_end = " + FormatValue(t_end) + " is not after t_start = " + FormatValue(t_start);
     return flow;
   }
   const HarmonicLoad load = LoadAt(omega, scale);
@@ -91,9 +96,14 @@ ShootingFlow Shooting::FlowTo(const Vector& u, double omega, double scale, doubl
     out << x.tail(n), mass_inverse_ * (load.At(t) - f);
     return out;
   };
+  const ContactState start_state = model_.StateAt(u.head(n), u.tail(n));
+  // Boundary times that move with omega: x(t_end(omega); x0 at t_start(omega)).
   const auto finish = [&](ContactState end_state) {
-    if (whole_period) {
-      flow.load_sensitivity.col(0) += field(flow.end, t_end, end_state) * (-period / omega);
+    if (d_end_d_omega != 0.0) {
+      flow.load_sensitivity.col(0) += field(flow.end, t_end, end_state) * d_end_d_omega;
+    }
+    if (d_start_d_omega != 0.0) {
+      flow.load_sensitivity.col(0) -= flow.monodromy * field(u, t_start, start_state) * d_start_d_omega;
     }
     flow.ok = true;
     return flow;
@@ -101,7 +111,6 @@ ShootingFlow Shooting::FlowTo(const Vector& u, double omega, double scale, doubl
 
   // Most orbits never switch: then one variational integration gives the end state and all
   // sensitivities. It stops at the first switch, if any, and the segmented path takes over.
-  const ContactState start_state = model_.StateAt(u.head(n), u.tail(n));
   if (!(model_.num_contacts() > 0 && model_.IsForceFree(start_state))) {
     const VariationalResult whole =
         IntegrateVariational(model_, load, start_state, u, t_start, t_end,

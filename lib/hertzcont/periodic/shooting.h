@@ -76,6 +76,11 @@ class Shooting final : public ContinuationProblem, public TwoParameterPeriodic {
   /// The flow from u at tau = section_time under frequency omega and forcing scale `scale`,
   /// to tau = t_end (> section_time; one period on when t_end <= 0).
   ShootingFlow FlowTo(const Vector& u, double omega, double scale, double t_end) const;
+  /// The flow from u at t_start to t_end. Its omega sensitivity includes the boundary times'
+  /// own dependence on omega (d t_start / d omega, d t_end / d omega), as segments of a
+  /// period fixed in phase have (MultipleShooting).
+  ShootingFlow FlowBetween(const Vector& u, double omega, double scale, double t_start,
+                           double t_end, double d_start_d_omega, double d_end_d_omega) const;
   /// Floquet multipliers (eigenvalues of the monodromy), by decreasing modulus.
   std::vector<std::complex<double>> FloquetMultipliers(const Vector& u, double lambda) const;
   HarmonicLoad LoadAt(double lambda) const;
@@ -83,6 +88,7 @@ class Shooting final : public ContinuationProblem, public TwoParameterPeriodic {
   double OmegaAt(double lambda) const;
   double ScaleAt(double lambda) const;
   double section_time() const { return options_.section_time; }
+  Parameter parameter() const { return parameter_; }
 
  private:
   const Oscillator& model_;
