@@ -48,6 +48,17 @@ ShootingOptions Tight() {
   return o;
 }
 
+// The impacting orbit sigma = 0.5, omega = 0.8 (zeta = 0.05 in the model): CVODE's steady
+// state at phase zero (NaN if it did not settle).
+Vector ImpactingOrbitState(const HertzContact& model) {
+  const PeriodicResponse steady =
+      FindSteadyState(model, HertzContact::Load(0.5, 0.8), Vector::Zero(1), Vector::Zero(1));
+  if (!steady.summary.converged()) return Vector::Constant(2, NAN);
+  Vector x0(2);
+  x0 << steady.start.q[0], steady.start.v[0];
+  return x0;
+}
+
 TEST(ShootingOptions, DefaultsAreValid) {
   std::string why;
   EXPECT_TRUE(ShootingOptions{}.IsValid(&why)) << why;
@@ -67,11 +78,8 @@ TEST(Shooting, SaltationCorrectedMonodromyMatchesFiniteDifferencesAcrossImpacts)
   // An impacting orbit (one flight per period, starting in flight): without the saltation
   // matrices the monodromy is off by 2 zeta |eta'| terms, here O(0.1).
   const HertzContact model(0.05);
-  const PeriodicResponse steady =
-      FindSteadyState(model, HertzContact::Load(0.5, 0.8), Vector::Zero(1), Vector::Zero(1));
-  ASSERT_TRUE(steady.summary.converged());
-  Vector u(2);
-  u << steady.start.q[0], steady.start.v[0];
+  const Vector u = ImpactingOrbitState(model);
+  ASSERT_TRUE(u.allFinite());
   const Shooting shooting(model, HertzContact::Load(0.5, 0.8), Tight());
   ASSERT_EQ(shooting.Flow(u, 0.8).switches.size(), 2u);
   ExpectJacobiansMatch(shooting, u, 0.8, 1e-6);
@@ -84,11 +92,8 @@ TEST(MultipleShooting, JacobiansMatchFiniteDifferencesAcrossImpacts) {
   // Three segments on the impacting orbit: each segment's monodromy with its saltation, the
   // cyclic -I blocks, and d/domega with the segment times moving with the period.
   const HertzContact model(0.05);
-  const PeriodicResponse steady =
-      FindSteadyState(model, HertzContact::Load(0.5, 0.8), Vector::Zero(1), Vector::Zero(1));
-  ASSERT_TRUE(steady.summary.converged());
-  Vector x0(2);
-  x0 << steady.start.q[0], steady.start.v[0];
+  const Vector x0 = ImpactingOrbitState(model);
+  ASSERT_TRUE(x0.allFinite());
   const MultipleShooting omega(model, HertzContact::Load(0.5, 0.8), 3, Tight());
   const Vector u = omega.Spread(x0, 0.8) + Vector::Constant(6, 1e-3);  // off the orbit
   ExpectJacobiansMatch(omega, u, 0.8, 1e-6);
@@ -99,11 +104,8 @@ TEST(MultipleShooting, JacobiansMatchFiniteDifferencesAcrossImpacts) {
 
 TEST(MultipleShooting, FindsTheSingleShootingOrbitAndItsMultipliers) {
   const HertzContact model(0.05);
-  const PeriodicResponse steady =
-      FindSteadyState(model, HertzContact::Load(0.5, 0.8), Vector::Zero(1), Vector::Zero(1));
-  ASSERT_TRUE(steady.summary.converged());
-  Vector x0(2);
-  x0 << steady.start.q[0], steady.start.v[0];
+  Vector x0 = ImpactingOrbitState(model);
+  ASSERT_TRUE(x0.allFinite());
   const Shooting single(model, HertzContact::Load(0.5, 0.8));
   ASSERT_TRUE(SolveAtFixedLambda(single, 0.8, &x0));
   for (const int segments : {2, 5}) {
