@@ -183,6 +183,46 @@ TEST(Shooting, AnotherSectionGivesTheSameOrbitAndMultipliers) {
   EXPECT_NEAR(at_zero.Analyse(u, omega).q0_min, at_third.Analyse(w, omega).q0_min, 1e-8);
 }
 
+TEST(Shooting, HarmonicBalanceConvergesOnlyAlgebraicallyOnAnImpactingOrbit) {
+  // The impacting orbit by shooting (rtol 1e-13) against HB at fixed H. At separation the
+  // contact's damping force drops from 2 zeta |eta'| to zero, a jump: the orbit's harmonics
+  // decay like k^-3 and no truncation does better than ~H^-2. Measured, largest of the
+  // eta_min and eta_max errors: 1.8e-3 (H = 32), 3.3e-4 (128), 1.1e-4 (256), an order of
+  // 1.35 over 32 -> 256 (spectral convergence would be orders of magnitude faster).
+  const HertzContact model(0.05);
+  Vector x0 = ImpactingOrbitState(model);
+  ASSERT_TRUE(x0.allFinite());
+  const Shooting shooting(model, HertzContact::Load(0.5, 0.8), Tight());
+  ASSERT_TRUE(SolveAtFixedLambda(shooting, 0.8, &x0));
+  const PeriodicResponse exact = shooting.Analyse(x0, 0.8);
+  const auto error_at = [&](int harmonics) {
+    HarmonicBalanceOptions h;
+    h.harmonics = harmonics;
+    h.max_harmonics = std::max(128, harmonics);
+    h.adaptive = false;
+    h.hill_harmonics = 0;
+    h.samples_per_harmonic = 8;
+    const HarmonicBalance hb(model, HertzContact::Load(0.5, 0.0), h);
+    Vector u = Vector::Zero(hb.num_unknowns());
+    const Harmonics& c = exact.q0_harmonics;
+    u[0] = c.mean;
+    for (int k = 1; k <= std::min(harmonics, c.num_harmonics()); ++k) {
+      u[2 * k - 1] = c.cosine[static_cast<size_t>(k - 1)];
+      u[2 * k] = c.sine[static_cast<size_t>(k - 1)];
+    }
+    EXPECT_TRUE(SolveAtFixedLambda(hb, 0.8, &u)) << harmonics;
+    const OrbitSummary s = hb.Summarize(u, 0.8);
+    return std::max(std::abs(s.eta_min - exact.q0_min), std::abs(s.eta_max - exact.q0_max));
+  };
+  const double coarse = error_at(32), fine = error_at(256);
+  const double order = std::log2(coarse / fine) / 3.0;
+  std::printf("HB on an impacting orbit: error %.3e at H = 32, %.3e at H = 256, order %.2f\n",
+              coarse, fine, order);
+  EXPECT_GT(order, 1.0);
+  EXPECT_LT(order, 2.5);
+  EXPECT_GT(fine, 1e-6);  // far from the 1e-8 of smooth orbits at H ~ 20
+}
+
 TEST(Shooting, FoldsAndMultipliersAgreeWithHarmonicBalance) {
   // Smooth regime, the benchmark curve: the same continuation driver on the period map.
   const double sigma = 0.013, zeta = 0.005;
