@@ -1,5 +1,6 @@
 // bench_shooting: the benchmark curve (sigma = 0.013, zeta = 0.005, omega in [0.85, 1.1]) by
-// shooting against harmonic balance in the same run (no stability in either). Quote medians.
+// shooting against harmonic balance in the same run (no stability in either), and a whole
+// impacting curve by shooting. Quote medians.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -35,6 +36,27 @@ void BM_CurveByHarmonicBalance(benchmark::State& state) { Run(state, PeriodicMet
 void BM_CurveByShooting(benchmark::State& state) { Run(state, PeriodicMethod::kShooting); }
 BENCHMARK(BM_CurveByHarmonicBalance)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CurveByShooting)->Unit(benchmark::kMillisecond);
+
+// The method of record beyond contact loss: a whole strongly impacting curve (sigma = 0.018,
+// zeta = 0.005, omega in [0.6, 1.1]; orbits fly for up to 54 % of the period), with stability,
+// checked against its jump-down fold (tests/periodic/shooting_test.cc: 0.7080583, both folds
+// located).
+void BM_ImpactingCurveByShooting(benchmark::State& state) {
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.omega_min = 0.6;
+  options.omega_max = 1.1;
+  const FrequencyResponse check = HertzFrequencyResponse(0.018, 0.005, options);
+  if (check.folds.size() != 2 || std::abs(check.folds[0].omega - 0.7080583) > 1e-6) {
+    state.SkipWithError("the jump-down fold is not where the tests put it");
+  }
+  for (auto _ : state) {
+    FrequencyResponse r = HertzFrequencyResponse(0.018, 0.005, options);
+    benchmark::DoNotOptimize(r.folds.data());
+  }
+  state.counters["points"] = static_cast<double>(check.points.size());
+}
+BENCHMARK(BM_ImpactingCurveByShooting)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace hertzcont

@@ -275,6 +275,67 @@ EventType TypeOf(MonitorKind kind) {
   return EventType::kOther;
 }
 
+// A branch point between the segment's ends, where the orientation changes sign from
+// sign_a. Bisection on that sign; close to the branch point the hyperplane also cuts the
+// crossing branch, so correctors there may fail, the closer the likelier. t . w is smooth
+// with a simple root there, so the last three corrections (both sides among them) give it by
+// inverse quadratic interpolation, third-order accurate, however far the bisection got.
+// Located: bisected to the tolerance, or interpolated from a bracket below 1e-4 of the
+// segment (the interpolation's error is then of the order of the bracket cubed).
+bool LocateBranchPoint(const ContinuationProblem& problem, const Segment& segment,
+                       const ContinuationOptions& options, double h, double sign_a,
+                       BranchPoint* point, double* root, double* bracket) {
+  struct Sample {
+    double s, value;  // value: t . w relative to the first correction's
+    Vector y, t;
+  };
+  std::vector<Sample> samples;
+  double lo = 0.0, hi = h, log_reference = NAN;
+  while (hi - lo > options.event_tolerance) {
+    const double mid = 0.5 * (lo + hi);
+    Vector y, t;
+    int sign = 0;
+    double log_abs_det = 0.0;
+    if (!segment.At(mid, &y, &t, &sign, &log_abs_det) || sign == 0) break;
+    if (std::isnan(log_reference)) log_reference = log_abs_det;
+    (sign == sign_a ? lo : hi) = mid;
+    samples.push_back({mid, sign * std::exp(log_abs_det - log_reference), y, t});
+  }
+  *bracket = hi - lo;
+  *root = 0.5 * (lo + hi);
+  const size_t k = samples.size();
+  const bool both_sides = std::any_of(samples.begin(), samples.end(), [&](const Sample& x) {
+    return (x.value > 0.0) != (samples.back().value > 0.0);
+  });
+  if (k >= 3 && both_sides) {
+    const Sample* p[3] = {&samples[k - 3], &samples[k - 2], &samples[k - 1]};
+    double root_s = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      double w = 1.0;
+      for (int j = 0; j < 3; ++j) {
+        if (j != i) w *= -p[j]->value / (p[i]->value - p[j]->value);
+      }
+      root_s += w * p[i]->s;
+    }
+    if (root_s >= lo && root_s <= hi) *root = root_s;
+    // The state there: Lagrange interpolation in s through the same three points.
+    Vector y = Vector::Zero(p[0]->y.size()), t = Vector::Zero(p[0]->t.size());
+    for (int i = 0; i < 3; ++i) {
+      double w = 1.0;
+      for (int j = 0; j < 3; ++j) {
+        if (j != i) w *= (*root - p[j]->s) / (p[i]->s - p[j]->s);
+      }
+      y += w * p[i]->y;
+      t += w * p[i]->t;
+    }
+    *point = MakePoint(problem, y, t.normalized(), 0);
+  } else if (k >= 1) {
+    *root = samples.back().s;
+    *point = MakePoint(problem, samples.back().y, samples.back().t, 0);
+  }
+  return *bracket <= options.event_tolerance || (k >= 3 && both_sides && *bracket <= 1e-4 * h);
+}
+
 // Sign changes between points a and b of the tangent's lambda component (folds: -1) and of
 // each monitor (its index), with the values at both ends. The values are those of the points'
 // own discretisations, which need not be the same.
@@ -310,14 +371,12 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     // smallest, the segment's ends included: a fold's end point often lies close to it.
     BranchPoint best = std::abs(values.first) <= std::abs(values.second) ? a : b;
     double best_value = std::min(std::abs(values.first), std::abs(values.second));
-    // Branch points: the orientation's sign, bisected, and |t . w| for the final interpolation.
     int orientation = 0;
-    double log_abs_det = 0.0;
     const auto g = [&](double s, double* value) {
       last_s = NAN;
-      if (!segment.At(s, &y, &t, &orientation, &log_abs_det)) return false;
+      if (!segment.At(s, &y, &t, &orientation)) return false;
       last_s = s;
-      *value = which == -1 ? t[n] : which == -2 ? orientation : MonitorsAt(problem, y)[which];
+      *value = which == -1 ? t[n] : MonitorsAt(problem, y)[which];
       if (std::abs(*value) < best_value) {
         best_value = std::abs(*value);
         best = MakePoint(problem, y, t, 0);
@@ -331,65 +390,7 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     const double value_tolerance = which == -1 ? options.fold_tangent_tolerance : 0.0;
     bool found = false;
     if (which == -2) {
-      // Bisection on the orientation's sign. Close to a branch point the hyperplane also cuts
-      // the crossing branch, so correctors there may fail (the closer, the likelier): the
-      // bracket reached by then is the result, located if it met the tolerance.
-      // t . w is smooth with a simple root at the branch point: the last three corrections
-      // (both sides included) give it by inverse quadratic interpolation, third-order
-      // accurate, however far the bisection got before its correctors failed.
-      double lo = 0.0, hi = h;
-      struct Sample {
-        double s, value;  // value: t . w relative to the first correction's
-        Vector y, t;
-      };
-      std::vector<Sample> samples;
-      double log_reference = NAN;
-      while (hi - lo > options.event_tolerance) {
-        const double mid = 0.5 * (lo + hi);
-        double sign = 0.0;
-        if (!g(mid, &sign) || sign == 0.0) break;
-        if (std::isnan(log_reference)) log_reference = log_abs_det;
-        (sign == values.first ? lo : hi) = mid;
-        samples.push_back({mid, sign * std::exp(log_abs_det - log_reference), y, t});
-      }
-      bracket = hi - lo;
-      const size_t k = samples.size();
-      const bool both_sides =
-          k >= 2 && std::any_of(samples.begin(), samples.end(), [&](const Sample& x) {
-            return (x.value > 0.0) != (samples.back().value > 0.0);
-          });
-      if (k >= 3 && both_sides) {
-        const Sample* p[3] = {&samples[k - 3], &samples[k - 2], &samples[k - 1]};
-        double weights[3];
-        double root_s = 0.0;
-        for (int i = 0; i < 3; ++i) {
-          double w = 1.0;
-          for (int j = 0; j < 3; ++j) {
-            if (j != i) w *= -p[j]->value / (p[i]->value - p[j]->value);
-          }
-          root_s += w * p[i]->s;
-        }
-        if (!(root_s >= lo && root_s <= hi)) root_s = 0.5 * (lo + hi);
-        // The state at root_s: Lagrange interpolation in s through the same three points.
-        for (int i = 0; i < 3; ++i) {
-          double w = 1.0;
-          for (int j = 0; j < 3; ++j) {
-            if (j != i) w *= (root_s - p[j]->s) / (p[i]->s - p[j]->s);
-          }
-          weights[i] = w;
-        }
-        const Vector yi = weights[0] * p[0]->y + weights[1] * p[1]->y + weights[2] * p[2]->y;
-        const Vector ti =
-            (weights[0] * p[0]->t + weights[1] * p[1]->t + weights[2] * p[2]->t).normalized();
-        root = root_s;
-        best = MakePoint(problem, yi, ti, 0);
-      } else if (k >= 1) {
-        root = samples.back().s;
-        best = MakePoint(problem, samples.back().y, samples.back().t, 0);
-      }
-      // Located: bisected to the tolerance, or interpolated from a bracket below 1e-4 of the
-      // segment (the interpolation's error then is of the order of the bracket cubed).
-      found = bracket <= options.event_tolerance || (k >= 3 && both_sides && bracket <= 1e-4 * h);
+      found = LocateBranchPoint(problem, segment, options, h, values.first, &best, &root, &bracket);
     } else {
       found = FindRoot(g, 0.0, values.first, h, values.second, options.event_tolerance, &root,
                        &bracket, value_tolerance);
@@ -403,9 +404,7 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     event.located = found;
     event.bracket = bracket;
     if (which == -2) {
-      // The last point corrected, within the bracket of the branch point (a corrector at the
-      // bracket's centre would be the likeliest to fail).
-      event.point = best;
+      event.point = best;  // interpolated: a corrector there would be the likeliest to fail
     } else if (found && (root == last_s || segment.At(root, &y, &t, &orientation))) {
       event.point = MakePoint(problem, y, t, 0);
       event.point.orientation = orientation;
