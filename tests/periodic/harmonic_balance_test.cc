@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <complex>
 #include <numbers>
 
@@ -42,6 +43,41 @@ class TwoMassChain final : public Oscillator {
 };
 
 Vector V1(double x) { return Vector::Constant(1, x); }
+
+// N unit masses on hardening springs g(s) = s + 0.2 s^3 between neighbours (the first one
+// grounded), light viscous damping: each degree of freedom couples only to its neighbours, so
+// the harmonic-balance Jacobian is block-tridiagonal.
+class SpringChain final : public Oscillator {
+ public:
+  explicit SpringChain(int masses) : n_(masses) {}
+  int num_dofs() const override { return n_; }
+  Matrix MassMatrix() const override { return Matrix::Identity(n_, n_); }
+  void Force(const Vector& q, const Vector& v, ContactState, Vector* f, Matrix* dq,
+             Matrix* dv) const override {
+    if (f != nullptr) *f = 0.05 * v;
+    if (dq != nullptr) *dq = Matrix::Zero(n_, n_);
+    if (dv != nullptr) *dv = 0.05 * Matrix::Identity(n_, n_);
+    for (int i = 0; i < n_; ++i) {  // spring i joins mass i - 1 (or the ground) to mass i
+      const double s = q[i] - (i > 0 ? q[i - 1] : 0.0);
+      const double g = s + 0.2 * s * s * s, k = 1.0 + 0.6 * s * s;
+      if (f != nullptr) {
+        (*f)[i] += g;
+        if (i > 0) (*f)[i - 1] -= g;
+      }
+      if (dq != nullptr) {
+        (*dq)(i, i) += k;
+        if (i > 0) {
+          (*dq)(i - 1, i - 1) += k;
+          (*dq)(i, i - 1) -= k;
+          (*dq)(i - 1, i) -= k;
+        }
+      }
+    }
+  }
+
+ private:
+  int n_;
+};
 
 void ExpectJacobiansMatchFiniteDifferences(const HarmonicBalance& hb, const Vector& u,
                                            double lambda) {
@@ -99,6 +135,40 @@ TEST(HarmonicBalance, MultiDofJacobianMatchesFiniteDifferences) {
   Vector u = hb.LinearGuess(Vector::Zero(2), 0.8);
   for (int i = 0; i < u.size(); ++i) u[i] += 0.05 * std::sin(1.0 + i);
   ExpectJacobiansMatchFiniteDifferences(hb, u, 0.8);
+}
+
+TEST(HarmonicBalance, SparseAndDenseBorderedSolvesTraceTheSameChainBranch) {
+  // 24 masses, H = 12: 600 unknowns, 12 % of the bordered matrix nonzero, so the default
+  // options factorise it by sparse LU; with sparse_above = 0 by dense LU. The two runs must
+  // take the same steps to the same points (both solves are exact to rounding; measured
+  // agreement to ~1e-13).
+  const SpringChain model(24);
+  HarmonicLoad load{Vector::Zero(24), Vector::Zero(24), 0.0};
+  load.amplitude[23] = 0.05;
+  HarmonicBalanceOptions h;
+  h.harmonics = 12;
+  h.adaptive = false;
+  h.hill_harmonics = 0;
+  const auto run = [&](int sparse_above) {
+    HarmonicBalance hb(model, load, h);
+    ContinuationOptions c;
+    c.lambda_min = 0.30;
+    c.lambda_max = 0.31;
+    c.sparse_above = sparse_above;
+    return Continue(hb, hb.LinearGuess(Vector::Zero(24), 0.30), 0.30, c);
+  };
+  const Branch sparse = run(400), dense = run(0);
+  ASSERT_TRUE(sparse.summary.ok()) << sparse.summary.BriefReport();
+  ASSERT_TRUE(dense.summary.ok()) << dense.summary.BriefReport();
+  ASSERT_EQ(sparse.points.size(), dense.points.size());
+  ASSERT_GE(sparse.points.size(), 3u);
+  std::printf("chain branch: %zu points, sparse LU %.3f s, dense LU %.3f s\n",
+              sparse.points.size(), sparse.summary.seconds, dense.summary.seconds);
+  for (size_t i = 0; i < sparse.points.size(); ++i) {
+    EXPECT_NEAR(sparse.points[i].lambda, dense.points[i].lambda, 1e-11);
+    EXPECT_LT((sparse.points[i].u - dense.points[i].u).lpNorm<Eigen::Infinity>(), 1e-10);
+    EXPECT_EQ(sparse.points[i].orientation, dense.points[i].orientation);
+  }
 }
 
 TEST(HarmonicBalance, LinearOscillatorIsExact) {

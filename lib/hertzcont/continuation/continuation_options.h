@@ -40,6 +40,12 @@ struct ContinuationOptions {
   /// the error of the fold's state, is of order it over lambda'', which can be 1e-2.
   double fold_tangent_tolerance{1e-12};
 
+  /// Bordered systems larger than this (0: never) with fewer than sparse_density of their
+  /// entries nonzero are factorised by sparse LU instead of dense LU: harmonic balance of a
+  /// chain, whose degrees of freedom couple only to their neighbours, is block-tridiagonal.
+  int sparse_above{400};
+  double sparse_density{0.15};
+
   bool IsValid(std::string* why) const;
 };
 

@@ -1,6 +1,8 @@
 #include "hertzcont/continuation/continue.h"
 
 #include <Eigen/LU>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,13 +25,60 @@ const char* TerminationName(ContinuationTermination t) {
   return "?";
 }
 
+// The bordered matrix's factorisation: dense partial-pivot LU, or sparse LU (COLAMD ordering)
+// for large systems that are mostly zeros (e.g. harmonic balance of a chain, whose dofs couple
+// only to their neighbours). Both give solves and the determinant's sign and log-magnitude.
+struct BorderedSolver {
+  int sparse_above = 0;
+  double sparse_density = 0.0;
+  bool use_sparse = false;
+  Eigen::PartialPivLU<Matrix> dense;
+  Eigen::SparseMatrix<double> matrix;
+  // mutable: Eigen 3.4's SparseLU determinant queries are not const.
+  mutable Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> sparse;
+
+  bool compute(const Matrix& m) {
+    use_sparse = sparse_above > 0 && m.rows() > sparse_above &&
+                 static_cast<double>((m.array() != 0.0).count()) <
+                     sparse_density * static_cast<double>(m.size());
+    if (!use_sparse) {
+      dense.compute(m);
+      return true;
+    }
+    matrix = m.sparseView();
+    sparse.compute(matrix);
+    return sparse.info() == Eigen::Success;
+  }
+  Vector solve(const Vector& rhs) const {
+    if (!use_sparse) return dense.solve(rhs);
+    return sparse.solve(rhs);
+  }
+  // Sign of the determinant (0 if singular) and log |det|.
+  int Sign(double* log_abs) const {
+    if (use_sparse) {
+      *log_abs = sparse.logAbsDeterminant();
+      return static_cast<int>(sparse.signDeterminant());
+    }
+    const auto& lu = dense.matrixLU();
+    int sign = dense.permutationP().determinant() > 0 ? 1 : -1;
+    double log_sum = 0.0;
+    for (int i = 0; i < lu.rows(); ++i) {
+      if (!(lu(i, i) != 0.0)) return 0;
+      if (lu(i, i) < 0.0) sign = -sign;
+      log_sum += std::log(std::abs(lu(i, i)));
+    }
+    *log_abs = log_sum;
+    return sign;
+  }
+};
+
 // Buffers of the Newton and tangent solves, sized once per discretisation (no allocation in
 // the Newton loop).
 struct Workspace {
   int n = -1;
   Vector residual, jacobian_lambda, rhs, delta, y_trial;
   Matrix jacobian, bordered;
-  Eigen::PartialPivLU<Matrix> lu;
+  BorderedSolver lu;
   int evaluations = 0;
 
   void Resize(int size) {
@@ -42,7 +91,7 @@ struct Workspace {
     delta.resize(n + 1);
     y_trial.resize(n + 1);
     bordered.resize(n + 1, n + 1);
-    lu = Eigen::PartialPivLU<Matrix>(n + 1);
+    lu.dense = Eigen::PartialPivLU<Matrix>(n + 1);
   }
 };
 
@@ -100,7 +149,7 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
     FillBordered(ws, t);
     ws.rhs.head(n) = -ws.residual;
     ws.rhs[n] = -t.dot(*y - y_pred);
-    ws.lu.compute(ws.bordered);
+    if (!ws.lu.compute(ws.bordered)) return false;
     ws.delta.noalias() = ws.lu.solve(ws.rhs);
     *y += ws.delta;
     *iterations = k + 1;
@@ -121,7 +170,7 @@ bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
   FillBordered(ws, orientation);
   ws.rhs.setZero();
   ws.rhs[n] = 1.0;
-  ws.lu.compute(ws.bordered);
+  if (!ws.lu.compute(ws.bordered)) return false;
   *t = ws.lu.solve(ws.rhs);
   const double norm = t->norm();
   if (!std::isfinite(norm) || norm == 0.0) return false;
@@ -143,18 +192,14 @@ bool TangentFromLastFactorisation(Workspace& ws, Vector* t) {
 }
 
 // sign(t . w) from the last factorisation of [F_u F_lambda; b^T] (BranchPoint::orientation):
-// det = b . w and t is parallel to w, so sign(t . w) = sign(det) sign(b . t). The determinant's
-// sign is the permutation's times the signs of U's diagonal (its magnitude would overflow).
+// det = b . w and t is parallel to w, so sign(t . w) = sign(det) sign(b . t). (The dense
+// determinant's sign is the permutation's times the signs of U's diagonal: its magnitude would
+// overflow.)
 int Orientation(const Workspace& ws, const Vector& border, const Vector& t,
                 double* log_abs_det = nullptr) {
-  const auto& lu = ws.lu.matrixLU();
-  int sign = ws.lu.permutationP().determinant() > 0 ? 1 : -1;
   double log_sum = 0.0;
-  for (int i = 0; i < lu.rows(); ++i) {
-    if (!(lu(i, i) != 0.0)) return 0;
-    if (lu(i, i) < 0.0) sign = -sign;
-    log_sum += std::log(std::abs(lu(i, i)));
-  }
+  const int sign = ws.lu.Sign(&log_sum);
+  if (sign == 0) return 0;
   // |det| with the border's component along t divided out: |t . w| itself.
   if (log_abs_det != nullptr) log_abs_det[0] = log_sum - std::log(std::abs(border.dot(t)));
   const double along = border.dot(t);
@@ -442,7 +487,10 @@ bool ContinuationOptions::IsValid(std::string* why) const {
          CheckField(event_tolerance > 0.0, "event_tolerance", event_tolerance, "be > 0", why) &&
          CheckField(fold_tangent_tolerance >= 0.0 && fold_tangent_tolerance < 1e-3,
                     "fold_tangent_tolerance", fold_tangent_tolerance, "lie in [0, 1e-3)", why) &&
-         CheckField(stop_after_folds >= 0, "stop_after_folds", stop_after_folds, "be >= 0", why);
+         CheckField(stop_after_folds >= 0, "stop_after_folds", stop_after_folds, "be >= 0", why) &&
+         CheckField(sparse_above >= 0, "sparse_above", sparse_above, "be >= 0", why) &&
+         CheckField(sparse_density > 0.0 && sparse_density <= 1.0, "sparse_density",
+                    sparse_density, "lie in (0, 1]", why);
 }
 
 std::string ContinuationSummary::BriefReport() const {
@@ -483,6 +531,8 @@ bool SolveOnHyperplane(const ContinuationProblem& problem, const Vector& normal,
   RequireArgument(u->size() == n && normal.size() == n + 1 && normal.norm() > 0.0,
                   "SolveOnHyperplane: u or the normal does not match the problem's unknowns");
   Workspace ws;
+  ws.lu.sparse_above = options.sparse_above;
+  ws.lu.sparse_density = options.sparse_density;
   ws.Resize(n);
   Vector y;
   int used = 0;
@@ -505,6 +555,8 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
   ContinuationSummary& summary = branch.summary;
   summary.message.clear();
   Workspace ws;
+  ws.lu.sparse_above = options.sparse_above;
+  ws.lu.sparse_density = options.sparse_density;
   ws.Resize(problem.num_unknowns());
   const auto finish = [&](ContinuationTermination termination, const std::string& message) {
     summary.termination = termination;
