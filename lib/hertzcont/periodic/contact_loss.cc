@@ -490,8 +490,8 @@ bool FirstGrazingOrbit(double zeta, const TwoParameterOptions& options, double e
 // compression touches zero quadratically, so the 3/2-power force is C^2 with a jump in its
 // third derivative: the orbit's harmonics decay like k^-6 and a grazing quantity's
 // truncation error like H^-5 (measured: differences over H, 1.25 H, 1.25^2 H shrink by
-// 1.25^4.9..5.0; tests/periodic/contact_loss_test.cc). Three
-// solves at fixed omega_star, two Richardson steps; their difference is the error estimate.
+// 1.25^4.85..4.89; tests/periodic/contact_loss_test.cc). Three solves at fixed omega_star,
+// two Richardson steps; their difference is the error estimate.
 // Sixteen samples per harmonic keep the aliasing of the kink (phase-dependent, ~N^-4, which
 // no extrapolation removes) below 1e-13.
 bool ExtrapolateSigmaStar(double zeta, const TwoParameterOptions& options, const Vector& state,
