@@ -414,9 +414,11 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     // If the location fails (a corrector inside the segment stalls on a noisy residual), the
     // event is reported, unlocated, at the corrected point where the test function was
     // smallest, the segment's ends included: a fold's end point often lies close to it.
+    // (Only its state is kept on the way: a point's monitors can cost an integration.)
     BranchPoint best = std::abs(values.first) <= std::abs(values.second) ? a : b;
     double best_value = std::min(std::abs(values.first), std::abs(values.second));
-    int orientation = 0;
+    Vector best_y, best_t;
+    int orientation = 0, best_orientation = 0;
     const auto g = [&](double s, double* value) {
       last_s = NAN;
       if (!segment.At(s, &y, &t, &orientation)) return false;
@@ -424,8 +426,9 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
       *value = which == -1 ? t[n] : MonitorsAt(problem, y)[which];
       if (std::abs(*value) < best_value) {
         best_value = std::abs(*value);
-        best = MakePoint(problem, y, t, 0);
-        best.orientation = orientation;
+        best_y = y;
+        best_t = t;
+        best_orientation = orientation;
       }
       return true;
     };
@@ -456,6 +459,10 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
       if (which == -1) event.located = event.located || std::abs(t[n]) <= options.fold_tangent_tolerance;
     } else {
       event.located = false;
+      if (best_y.size() > 0) {
+        best = MakePoint(problem, best_y, best_t, 0);
+        best.orientation = best_orientation;
+      }
       event.point = best;
     }
     events->push_back(std::move(event));

@@ -144,6 +144,10 @@ PeriodicResponse AnalysePeriod(const Oscillator& model, const HarmonicLoad& load
   r.v0.resize(static_cast<size_t>(n));
   r.force0.resize(static_cast<size_t>(n));
   Vector force;
+  // The state at every sample: the extrema below are located from the sample before them
+  // rather than by integrating again from the period's start (that had been half of the
+  // analysis' integration).
+  std::vector<OscillatorState> checkpoints(static_cast<size_t>(n));
   for (int j = 0; j < n; ++j) {
     const double t = r.start.tau + j * r.period / n;
     if (j > 0 && integrator.Advance(t, &r.switches) == AdvanceStatus::kFailed) {
@@ -152,6 +156,7 @@ PeriodicResponse AnalysePeriod(const Oscillator& model, const HarmonicLoad& load
       return r;
     }
     const OscillatorState& s = integrator.state();
+    checkpoints[static_cast<size_t>(j)] = s;
     model.Force(s.q, s.v, s.contacts, &force, nullptr, nullptr);
     r.tau[static_cast<size_t>(j)] = t;
     r.q0[static_cast<size_t>(j)] = s.q[0];
@@ -171,10 +176,8 @@ PeriodicResponse AnalysePeriod(const Oscillator& model, const HarmonicLoad& load
   const auto locate = [&](int k, int direction, double* tau) {
     const int from = (k - 1 + n) % n;
     const double t_from = r.start.tau + from * r.period / n;
-    // Re-integrate from the period start to the bracket start (exactness over speed: it is one
-    // period at most).
-    integrator.Reset(r.start.tau, r.start.q, r.start.v);
-    if (from > 0) integrator.Advance(t_from);
+    const OscillatorState& c = checkpoints[static_cast<size_t>(from)];
+    integrator.Reset(c.tau, c.q, c.v);
     StopCondition stop{[](double, const Vector&, const Vector& vel) { return vel[0]; },
                        direction};
     const double t_limit = t_from + 3.0 * r.period / n;

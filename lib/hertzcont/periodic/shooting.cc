@@ -276,7 +276,14 @@ MonitorKind Shooting::monitor_kind(int i) const {
 }
 
 PeriodicResponse Shooting::Analyse(const Vector& u, double lambda) const {
-  return AnalyseAt(u, OmegaAt(lambda), ScaleAt(lambda));
+  std::vector<double> key(u.data(), u.data() + u.size());
+  key.push_back(lambda);
+  if (const auto found = analyses_.find(key); found != analyses_.end()) return found->second;
+  PeriodicResponse r = AnalyseAt(u, OmegaAt(lambda), ScaleAt(lambda));
+  constexpr size_t kMaxAnalyses = 2048;
+  if (analyses_.size() >= kMaxAnalyses) analyses_.clear();
+  analyses_.emplace(std::move(key), r);
+  return r;
 }
 
 PeriodicResponse Shooting::AnalyseAt(const Vector& u, double omega, double scale) const {

@@ -7,6 +7,7 @@
 /// A ContinuationProblem in lambda = omega or lambda = forcing scale, like HarmonicBalance.
 #include <complex>
 #include <string>
+#include <map>
 #include <vector>
 
 #include "hertzcont/continuation/continuation_problem.h"
@@ -98,6 +99,10 @@ class Shooting final : public ContinuationProblem, public TwoParameterPeriodic {
   int n_;
   bool grazing_monitor_;
   Matrix mass_inverse_;
+  // Analyses by exact (u, lambda): the grazing monitor analyses every accepted point, and the
+  // curve's summaries ask for the same points again (they had been 15 % of a curve). Bounded;
+  // one Shooting per thread, like HarmonicBalance's work buffers.
+  mutable std::map<std::vector<double>, PeriodicResponse> analyses_;
 };
 
 }  // namespace hertzcont
