@@ -41,6 +41,17 @@ nlohmann::json EventJson(const ResponseEvent& e, const RigScales& rig) {
   return j;
 }
 
+// A failed run, with the way out when harmonic balance failed on an orbit that loses contact
+// (where its convergence in H is only algebraic and its Newton steps may stall).
+NotConverged RunFailed(const FrequencyResponse& r, bool shooting) {
+  std::string message = r.summary.BriefReport();
+  if (!shooting && !r.points.empty() && r.points.back().contact_loss) {
+    message += " (the branch had lost contact there, where harmonic balance converges only "
+               "algebraically: use --method shooting)";
+  }
+  return NotConverged(message);
+}
+
 // Harmonic balance of the switched force converges only algebraically in H: say so whenever
 // a result loses contact, with the largest truncation estimate among those orbits.
 std::string ContactLossWarning(const FrequencyResponse& r, bool shooting) {
@@ -192,7 +203,7 @@ class FrfCommand final : public ResponseCommandBase {
     options.continuation.initial_step = std::min(options.continuation.initial_step, max_step_);
     Progress progress(StderrIsTerminal() && !json_);
     const FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
-    if (!r.ok()) throw NotConverged(r.summary.BriefReport());
+    if (!r.ok()) throw RunFailed(r, method_ == "shooting");
     std::vector<FrequencyResponse> doubled;
     if (period_doubled_) {
       for (const ResponseEvent& e : r.events) {
@@ -386,7 +397,7 @@ class JumpsCommand final : public ResponseCommandBase {
     options.from_above = true;
     Progress progress(StderrIsTerminal() && !json_);
     FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
-    if (!r.ok()) throw NotConverged(r.summary.BriefReport());
+    if (!r.ok()) throw RunFailed(r, method_ == "shooting");
     // Far above the contact-loss threshold the bouncing resonance may lean past omega_min
     // without folding back (the period-1 bounce persists at low frequency, its flight growing
     // like T^2). Its jump down then lies below the window; the jump up is the fold of the

@@ -127,6 +127,11 @@ TEST(Cli, NonConvergenceExitsThreeAndPrintsNoNumbers) {
   EXPECT_EQ(r.status, 3) << r.err;
   EXPECT_NE(r.err.find("not converged"), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty());
+  // Harmonic balance stalling on the bouncing resonance (sigma = 0.03) says what works there.
+  const Result hb = RunCli("jumps --sigma 0.03 --zeta 0.005");
+  EXPECT_EQ(hb.status, 3) << hb.err;
+  EXPECT_NE(hb.err.find("use --method shooting"), std::string::npos) << hb.err;
+  EXPECT_TRUE(hb.out.empty());
 }
 
 TEST(Cli, BackboneJsonCarriesFullPrecision) {
