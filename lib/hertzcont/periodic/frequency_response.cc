@@ -136,6 +136,22 @@ void AddShootingStability(const Shooting& problem, const Vector& u, double omega
                   std::abs(point->multipliers.front()) < 1.0 + kStabilityMargin;
 }
 
+// A shooting branch's points (summaries, and multipliers when asked) and events.
+void AddShootingBranch(const Oscillator& model, const Shooting& problem, const Branch& branch,
+                       bool stability, FrequencyResponse* response) {
+  const auto summarize = [&](const BranchPoint& p) {
+    return SummaryOf(model, problem.Analyse(p.u, p.lambda));
+  };
+  for (const BranchPoint& p : branch.points) {
+    ResponsePoint point = BasePoint(p, summarize(p));
+    if (stability) AddShootingStability(problem, p.u, p.lambda, &point);
+    response->points.push_back(std::move(point));
+  }
+  AssembleEvents(branch, summarize,
+                 [&](const BranchPoint& p) { return problem.FloquetMultipliers(p.u, p.lambda); },
+                 response);
+}
+
 }  // namespace
 
 OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
@@ -199,17 +215,7 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
       branch = Continue(problem, u0, omega_start, c, observer);
     }
     response.summary = branch.summary;
-    const auto summarize = [&](const BranchPoint& p) {
-      return SummaryOf(model, problem.Analyse(p.u, p.lambda));
-    };
-    for (const BranchPoint& p : branch.points) {
-      ResponsePoint point = BasePoint(p, summarize(p));
-      if (options.stability) AddShootingStability(problem, p.u, p.lambda, &point);
-      response.points.push_back(std::move(point));
-    }
-    AssembleEvents(branch, summarize,
-                   [&](const BranchPoint& p) { return problem.FloquetMultipliers(p.u, p.lambda); },
-                   &response);
+    AddShootingBranch(model, problem, branch, options.stability, &response);
     return response;
   }
 
@@ -310,9 +316,6 @@ FrequencyResponse HertzPeriodDoubledBranch(double sigma, double zeta, const Resp
                                FormatValue(omega_pd);
     return response;
   }
-  const auto summarize = [&](const BranchPoint& p) {
-    return SummaryOf(model, problem.Analyse(p.u, p.lambda));
-  };
   // One list: the downward run reversed, then the upward one from its second point. An event
   // between points i and i + 1 of the downward run lies between N-2-i and N-1-i of the list.
   Branch both;
@@ -328,15 +331,7 @@ FrequencyResponse HertzPeriodDoubledBranch(double sigma, double zeta, const Resp
     both.events.push_back(e);
   }
   response.summary = down.summary.ok() ? up.summary : down.summary;
-  const std::vector<BranchPoint>& points = both.points;
-  for (const BranchPoint& p : points) {
-    ResponsePoint point = BasePoint(p, summarize(p));
-    if (options.stability) AddShootingStability(problem, p.u, p.lambda, &point);
-    response.points.push_back(std::move(point));
-  }
-  AssembleEvents(both, summarize,
-                 [&](const BranchPoint& p) { return problem.FloquetMultipliers(p.u, p.lambda); },
-                 &response);
+  AddShootingBranch(model, problem, both, options.stability, &response);
   return response;
 }
 

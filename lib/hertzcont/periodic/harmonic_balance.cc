@@ -28,8 +28,7 @@ inline int B(int k) { return 2 * k; }
 struct HarmonicBalance::Work {
   int n = 0, m = 0, samples = 0;
   Matrix q, dq_dphi, v, f, df_dq, df_dv;  // n x N (df_*: n*n x N, row d*n + l)
-  Vector qj, vj, fj;
-  Matrix dq, dv;
+  Vector qj;  // one sample's positions (MinGap)
   // Tabulated spectra of one (d, l) block of df/dq (re, im) and df/dv (vre, vim), -2H..2H.
   std::vector<double> re, im, vre, vim;
 
@@ -44,10 +43,6 @@ struct HarmonicBalance::Work {
     df_dq.resize(n * n, samples);
     df_dv.resize(n * n, samples);
     qj.resize(n);
-    vj.resize(n);
-    fj.resize(n);
-    dq.resize(n, n);
-    dv.resize(n, n);
     for (auto* table : {&re, &im, &vre, &vim}) table->resize(static_cast<size_t>(4 * harmonics + 1));
   }
 };
