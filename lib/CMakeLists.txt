@@ -11,6 +11,7 @@ add_library(hertzcont
   hertzcont/ode/steady_state.cc
   hertzcont/ode/free_vibration.cc
   hertzcont/ode/monodromy.cc
+  hertzcont/ode/taylor_flow.cc
   hertzcont/ode/variational.cc
   hertzcont/continuation/continue.cc
   hertzcont/fourier/real_fft.cc

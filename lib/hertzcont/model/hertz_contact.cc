@@ -67,6 +67,12 @@ void HertzContact::NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix*
   }
 }
 
+bool HertzContact::PowerLaw(ContactState s, PowerLawForce* law) const {
+  if ((s & 1u) != 0) return false;
+  *law = PowerLawForce{1.0, 1.0, 2.0 / 3.0, 1.5, 2.0 * zeta_};
+  return true;
+}
+
 void HertzContact::Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const {
   if (gap != nullptr) {
     gap->resize(1);

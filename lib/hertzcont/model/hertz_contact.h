@@ -31,6 +31,8 @@ class HertzContact final : public Oscillator {
                     Matrix* df_dv) const override;
   void NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f, Matrix* df_dq,
                            Matrix* df_dv) const override;
+  /// In contact: (1 + 2 eta/3)^{3/2} + 2 zeta eta'.
+  bool PowerLaw(ContactState s, PowerLawForce* law) const override;
 
   /// Elastic force F(eta) = max(0, 1 + 2 eta/3)^{3/2}.
   static double ElasticForce(double eta);

@@ -20,6 +20,17 @@ struct HarmonicLoad {
   Vector At(double tau) const;
 };
 
+/// A one-dof force of the form f = stiffness (offset + slope q)^exponent + damping v, valid
+/// while offset + slope q > 0 (dimensionless). Models that declare it get the Taylor-series
+/// variational flow (ode/taylor_flow.h).
+struct PowerLawForce {
+  double stiffness{1.0};
+  double offset{1.0};
+  double slope{1.0};
+  double exponent{1.0};
+  double damping{0.0};
+};
+
 /// An N-degree-of-freedom oscillator M q'' + f(q, q', s) = g(tau) with optional unilateral
 /// contacts. Contact i is closed while its gap function gap_i(q) > 0 and open while < 0.
 class Oscillator {
@@ -54,6 +65,8 @@ class Oscillator {
   /// where a per-sample virtual call with small vectors would dominate.
   virtual void NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f, Matrix* df_dq,
                                    Matrix* df_dv) const;
+  /// True, with *law filled, where a one-dof model's force in state s has the power-law form.
+  virtual bool PowerLaw(ContactState /*s*/, PowerLawForce* /*law*/) const { return false; }
 };
 
 }  // namespace hertzcont

@@ -12,6 +12,9 @@ struct IntegratorOptions {
   long max_steps{2000000};           ///< steps per Advance() call
   /// Adams (non-stiff, the default: the contact oscillator is not stiff) or BDF.
   MultistepMethod method{MultistepMethod::kAdams};
+  /// Variational flows of power-law models (the Hertz contact) by Taylor series where they
+  /// suit, CVODE elsewhere (ode/taylor_flow.h); false: CVODE throughout.
+  bool taylor_series{true};
 
   bool IsValid(std::string* why) const;
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hertzcont/ode/detail/cvode_handle.h"
+#include "hertzcont/ode/taylor_flow.h"
 
 namespace hertzcont {
 namespace {
@@ -72,10 +73,12 @@ struct System {
 
 }  // namespace
 
-VariationalResult IntegrateVariational(const Oscillator& model, const HarmonicLoad& load,
-                                       ContactState s, const Vector& x0, double t0, double t1,
-                                       LoadSensitivity sensitivity, const Vector& unit_amplitude,
-                                       const IntegratorOptions& options, bool stop_at_switch) {
+namespace {
+
+VariationalResult ByCvode(const Oscillator& model, const HarmonicLoad& load, ContactState s,
+                          const Vector& x0, double t0, double t1, LoadSensitivity sensitivity,
+                          const Vector& unit_amplitude, const IntegratorOptions& options,
+                          bool stop_at_switch) {
   const int n = model.num_dofs(), n2 = 2 * n;
   System system{model, load, s, sensitivity, unit_amplitude,
                 Eigen::LLT<Matrix>(model.MassMatrix()).solve(Matrix::Identity(n, n)), n,
@@ -122,6 +125,36 @@ VariationalResult IntegrateVariational(const Oscillator& model, const HarmonicLo
   result.psi = columns > 0 ? Matrix(Eigen::Map<const Matrix>(y + n2 + n2 * n2, n2, columns))
                            : Matrix::Zero(n2, 2);
   return result;
+}
+
+}  // namespace
+
+VariationalResult IntegrateVariational(const Oscillator& model, const HarmonicLoad& load,
+                                       ContactState s, const Vector& x0, double t0, double t1,
+                                       LoadSensitivity sensitivity, const Vector& unit_amplitude,
+                                       const IntegratorOptions& options, bool stop_at_switch) {
+  PowerLawForce law;
+  if (!(options.taylor_series && model.num_dofs() == 1 && t1 > t0 && model.PowerLaw(s, &law))) {
+    return ByCvode(model, load, s, x0, t0, t1, sensitivity, unit_amplitude, options,
+                   stop_at_switch);
+  }
+  // A series that stays clear of the power's branch point cannot cross a switch either.
+  const VariationalResult series = TaylorVariational(
+      law, model.MassMatrix()(0, 0), load, x0, t0, t1, sensitivity, unit_amplitude, options);
+  if (series.ok) return series;
+  if (!(series.t_end > t0)) {
+    return ByCvode(model, load, s, x0, t0, t1, sensitivity, unit_amplitude, options,
+                   stop_at_switch);
+  }
+  // Where the series declined (near contact loss, or a minimum that nearly grazes), CVODE
+  // goes on from there: the flows compose, x(t1; x(t)) and psi = Phi(t1, t) psi(t) +
+  // psi(t1; t), the rest's start time being fixed.
+  VariationalResult rest = ByCvode(model, load, s, series.x, series.t_end, t1, sensitivity,
+                                   unit_amplitude, options, stop_at_switch);
+  if (!rest.ok) return rest;
+  rest.psi = rest.phi * series.psi + rest.psi;
+  rest.phi = rest.phi * series.phi;
+  return rest;
 }
 
 }  // namespace hertzcont

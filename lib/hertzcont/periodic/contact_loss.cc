@@ -27,6 +27,11 @@ ShootingOptions TwoParameterShooting() {
   ShootingOptions s;
   s.integrator.relative_tolerance = 1e-12;
   s.integrator.absolute_tolerance = 1e-14;
+  // Every orbit here grazes, where the Taylor series hand over to CVODE beside the minimum
+  // anyway (1.77 s against 1.95 s for the boundary of tests/periodic/contact_loss_test.cc).
+  // The mixed flows put sigma_star 4.7e-13 (3.5e-11 relative) above CVODE's at rtol 1e-13,
+  // where CVODE and extrapolated harmonic balance agree to 4e-14: CVODE stays the reference.
+  s.integrator.taylor_series = false;
   return s;
 }
 
