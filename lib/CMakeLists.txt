@@ -3,6 +3,7 @@ add_library(hertzcont
   hertzcont/model/oscillator.cc
   hertzcont/model/hertz_contact.cc
   hertzcont/model/duffing_oscillator.cc
+  hertzcont/model/van_der_pol_oscillator.cc
   hertzcont/model/physical_rig.cc
   hertzcont/analytic/exact_backbone.cc
   hertzcont/analytic/multiple_scales.cc

@@ -35,6 +35,7 @@ hertzcont_test(stepped_sine_sweep_test sweep/stepped_sine_sweep_test.cc LABELS i
 hertzcont_test(shooting_test periodic/shooting_test.cc)
 hertzcont_test(contact_loss_test periodic/contact_loss_test.cc)
 hertzcont_test(backbone_test periodic/backbone_test.cc)
+hertzcont_test(neimark_sacker_test periodic/neimark_sacker_test.cc)
 hertzcont_test(reference_values_test integration/reference_values_test.cc LABELS integration)
 target_compile_definitions(reference_values_test PRIVATE
   HERTZCONT_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/data/reference")

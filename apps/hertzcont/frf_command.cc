@@ -351,9 +351,12 @@ class FrfCommand final : public ResponseCommandBase {
                 << " (" << Num(scales.Load(f.orbit.ft_rms), 6) << " N)\n";
     }
     for (const ResponseEvent& e : r.events) {
-      if (e.type != "period-doubling" && e.type != "branch-point") continue;
-      std::cout << (e.type == "period-doubling" ? "period doubling (a multiplier through -1)"
-                                                : "branch point (another branch crosses)")
+      if (e.type != "period-doubling" && e.type != "branch-point" && e.type != "neimark-sacker") {
+        continue;
+      }
+      std::cout << (e.type == "period-doubling"  ? "period doubling (a multiplier through -1)"
+                    : e.type == "neimark-sacker" ? "Neimark-Sacker (a complex pair through |mu| = 1)"
+                                                 : "branch point (another branch crosses)")
                 << ": omega = " << Num(e.omega, 12) << " (" << Num(scales.FrequencyHz(e.omega), 10)
                 << " Hz)" << (e.located ? "" : " (not located to tolerance)") << "\n";
     }

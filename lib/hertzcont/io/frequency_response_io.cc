@@ -61,7 +61,7 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   const std::string title = options.title.empty() ? parameters : options.title;
   script << "set title \"" << title << "\"\n";
   // Stable and unstable runs become separate blocks (blank-line separated) of two data sets.
-  std::ostringstream stable, unstable, folds, grazing, doubling, stable2, unstable2;
+  std::ostringstream stable, unstable, folds, grazing, doubling, torus, stable2, unstable2;
   bool any_stability = false;
   const auto split = [&](const FrequencyResponse& branch, std::ostringstream& solid,
                          std::ostringstream& dashed) {
@@ -102,9 +102,13 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
     if (e.type == "period-doubling") {
       doubling << Full(e.omega) << " " << Full(Quantity(e.orbit, options.quantity)) << "\n";
     }
+    if (e.type == "neimark-sacker") {
+      torus << Full(e.omega) << " " << Full(Quantity(e.orbit, options.quantity)) << "\n";
+    }
   }
   script << "$grazing << EOD\n" << grazing.str() << "\nEOD\n";
   script << "$doubling << EOD\n" << doubling.str() << "\nEOD\n";
+  script << "$torus << EOD\n" << torus.str() << "\nEOD\n";
   script << "$stable2 << EOD\n" << stable2.str() << "\nEOD\n";
   script << "$unstable2 << EOD\n" << unstable2.str() << "\nEOD\n";
   script << "plot $stable with lines lw 2 lc rgb '#1f4e99' title '"
@@ -129,6 +133,10 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   if (!doubling.str().empty()) {
     script << ", $doubling using 1:2 with points pt 5 ps 1.5 lc rgb '#8e44ad' title "
               "'period doubling'";
+  }
+  if (!torus.str().empty()) {
+    script << ", $torus using 1:2 with points pt 9 ps 1.8 lc rgb '#16a085' title "
+              "'Neimark-Sacker (torus)'";
   }
   script << "\n";
   detail::RunGnuplot(script.str());

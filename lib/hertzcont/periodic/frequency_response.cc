@@ -68,11 +68,13 @@ void AssembleEvents(
     if (e.type == EventType::kStabilityChange || e.type == EventType::kPeriodDoubling ||
         e.type == EventType::kFold || e.type == EventType::kBranchPoint) {
       event.multipliers = multipliers(e.point);
-      // Hill's method has no period-doubling monitor of its own: a stability change whose
-      // critical multiplier is real and negative is one.
+      // The critical multiplier names a stability change: real and negative, a period
+      // doubling (Hill's method has no monitor of its own for it); a complex pair, a
+      // Neimark-Sacker bifurcation (a torus is born or dies).
       if (e.type == EventType::kStabilityChange && !event.multipliers.empty()) {
         const std::complex<double> mu = event.multipliers.front();
         if (mu.real() < 0.0 && std::abs(mu.imag()) < 1e-6) event.type = "period-doubling";
+        if (std::abs(mu.imag()) >= 1e-6) event.type = "neimark-sacker";
       }
     }
     response->events.push_back(event);
@@ -163,7 +165,7 @@ OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
   s.mean_load = r.force_harmonics.mean;
   Vector gap;
   model.Gaps(Vector::Constant(1, r.q0_min), &gap, nullptr);
-  s.min_gap = gap[0];
+  s.min_gap = gap.size() > 0 ? gap[0] : INFINITY;  // no contact: never lost (as HB's)
   s.truncation_estimate = 0.0;  // shooting has no truncation
   s.harmonics = 0;
   return s;
@@ -175,8 +177,22 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
   std::string why;
   RequireArgument(CheckField(std::isfinite(sigma) && sigma > 0.0, "sigma", sigma, "be > 0", &why),
                   why);
-  RequireValid(options, "FrequencyResponseOptions");
   const HertzContact model(zeta);
+  FrequencyResponse response =
+      FrequencyResponseOf(model, HertzContact::Load(sigma, 0.0), Vector::Zero(1), options, observer);
+  response.sigma = sigma;
+  response.zeta = zeta;
+  return response;
+}
+
+FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoad& load,
+                                      const Vector& q_static,
+                                      const FrequencyResponseOptions& options,
+                                      ContinuationObserver* observer) {
+  RequireValid(options, "FrequencyResponseOptions");
+  RequireArgument(q_static.size() == model.num_dofs() && load.mean.size() == model.num_dofs() &&
+                      load.amplitude.size() == model.num_dofs(),
+                  "FrequencyResponseOf: q_static or the load does not match the model");
   ContinuationOptions continuation = options.continuation;
   continuation.lambda_min = options.omega_min;
   continuation.lambda_max = options.omega_max;
@@ -184,18 +200,20 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
   const double omega_start = options.from_above ? options.omega_max : options.omega_min;
   if (options.stop_after_two_folds) continuation.stop_after_folds = 2;
   FrequencyResponse response;
-  response.sigma = sigma;
-  response.zeta = zeta;
 
   if (options.method == PeriodicMethod::kShooting) {
     ShootingOptions shooting_options = options.shooting;
     shooting_options.stability_monitor = options.stability;
-    Shooting problem(model, HertzContact::Load(sigma, 0.0), shooting_options);
-    // Start from the linear response's state at phase zero, below resonance.
-    const HarmonicBalance linear(model, HertzContact::Load(sigma, 0.0));
-    const Vector guess = linear.LinearGuess(Vector::Zero(1), omega_start);
-    Vector u0(2);
-    u0 << linear.SeriesValue(guess, 0, 0.0), omega_start * linear.SeriesValue(guess, 0, 0.0, 1);
+    Shooting problem(model, load, shooting_options);
+    // Start from the linear response's state at phase zero.
+    const HarmonicBalance linear(model, load);
+    const Vector guess = linear.LinearGuess(q_static, omega_start);
+    const int n = model.num_dofs();
+    Vector u0(2 * n);
+    for (int d = 0; d < n; ++d) {
+      u0[d] = linear.SeriesValue(guess, d, 0.0);
+      u0[n + d] = omega_start * linear.SeriesValue(guess, d, 0.0, 1);
+    }
     // The residual carries the integrator's noise, amplified along long flights and near
     // folds (measured up to 3e-9 at rtol 1e-11 on sigma = 0.018, zeta = 0.005, where orbits
     // fly for 54 % of the period): Newton cannot go below it, and at 1e-11 the corrector had
@@ -205,12 +223,11 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
         std::max(c.newton_tolerance, 100.0 * shooting_options.integrator.relative_tolerance);
     Branch branch;
     if (options.shooting_segments > 1) {
-      MultipleShooting multiple(model, HertzContact::Load(sigma, 0.0), options.shooting_segments,
-                                shooting_options);
+      MultipleShooting multiple(model, load, options.shooting_segments, shooting_options);
       branch = Continue(multiple, multiple.Spread(u0, omega_start), omega_start, c, observer);
       // Reported as single shooting's: by the state at the section, the first segment's.
-      for (BranchPoint& p : branch.points) p.u = Vector(p.u.head(2));
-      for (Event& e : branch.events) e.point.u = Vector(e.point.u.head(2));
+      for (BranchPoint& p : branch.points) p.u = Vector(p.u.head(2 * n));
+      for (Event& e : branch.events) e.point.u = Vector(e.point.u.head(2 * n));
     } else {
       branch = Continue(problem, u0, omega_start, c, observer);
     }
@@ -221,8 +238,8 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
 
   HarmonicBalanceOptions hb_options = options.harmonic_balance;
   if (!options.stability) hb_options.hill_harmonics = 0;
-  HarmonicBalance problem(model, HertzContact::Load(sigma, 0.0), hb_options);
-  const Branch branch = Continue(problem, problem.LinearGuess(Vector::Zero(1), omega_start),
+  HarmonicBalance problem(model, load, hb_options);
+  const Branch branch = Continue(problem, problem.LinearGuess(q_static, omega_start),
                                  omega_start, continuation, observer);
   response.summary = branch.summary;
   const int stability_monitor = problem.num_monitors() - 1;

@@ -51,10 +51,11 @@ struct ResponsePoint {
   Vector harmonics;  ///< c0, a1, b1, ... of eta (HB), or the state (eta, eta') at phase 0 (shooting)
 };
 
-/// A located special point: fold (with its jump direction), grazing, period doubling or
-/// another stability change.
+/// A located special point: fold (with its jump direction), grazing, period doubling,
+/// Neimark-Sacker, branch point or another stability change.
 struct ResponseEvent {
-  std::string type;  ///< "fold", "grazing", "period-doubling", "stability-change"
+  /// "fold", "grazing", "period-doubling", "neimark-sacker", "branch-point", "stability-change"
+  std::string type;
   double omega{};
   OrbitSummary orbit;
   std::string jump;  ///< folds: "down" or "up" (SPEC.md)
@@ -99,6 +100,14 @@ OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r);
 std::vector<ResponsePoint> HertzSteadyStatesAt(double sigma, double zeta, double omega,
                                                const FrequencyResponseOptions& options = {},
                                                int* failures = nullptr);
+
+/// The curve of any Oscillator under `load` (its omega is the continued parameter) on
+/// [omega_min, omega_max], from the linear response about the static equilibrium q_static.
+/// sigma and zeta of the result are left zero. Throws std::invalid_argument on bad options.
+FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoad& load,
+                                      const Vector& q_static,
+                                      const FrequencyResponseOptions& options = {},
+                                      ContinuationObserver* observer = nullptr);
 
 /// The curve of eta'' + 2 zeta eta' + F(eta) = 1 + sigma cos(omega tau) on
 /// [omega_min, omega_max]. Throws std::invalid_argument on bad sigma, zeta or options.
