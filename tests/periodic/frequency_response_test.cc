@@ -178,5 +178,30 @@ TEST(FrequencyResponse, FromAboveMeetsTheSameTwoFoldsFirst) {
   EXPECT_GT(r.points.front().omega, r.points.back().omega);
 }
 
+TEST(FrequencyResponse, HarmonicBalanceDeepInContactLossStallsInsteadOfCreeping) {
+  // jumps' run at sigma = 0.018 by harmonic balance: past grazing the corrector fails at
+  // every step longer than ~1e-3, and the step used to halve to min_step and double back over
+  // a dozen points, again and again: 3583 points and 21 s before "step too small". The stall
+  // guard ends it within its window (measured: 67 points, 0.23 s), with the same verdict
+  // that harmonic balance cannot follow this branch.
+  FrequencyResponseOptions options;
+  options.stability = false;
+  options.stop_after_two_folds = true;
+  options.from_above = true;
+  options.omega_min = 0.2;
+  options.omega_max = 1.5;
+  const FrequencyResponse r = HertzFrequencyResponse(0.018, 0.005, options);
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.summary.termination, ContinuationTermination::kStalled) << r.BriefReport();
+  EXPECT_LT(r.points.size(), 200u);
+  ASSERT_FALSE(r.points.empty());
+  EXPECT_TRUE(r.points.back().contact_loss);
+  // The guard is off with stall_points = 0 (not run here: that is the 21 s creep).
+  options.continuation.stall_points = -1;
+  std::string why;
+  EXPECT_FALSE(options.continuation.IsValid(&why));
+  EXPECT_NE(why.find("stall_points"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace hertzcont

@@ -40,6 +40,7 @@ enum class ContinuationTermination {
   kStepTooSmall,      ///< the corrector failed even at min_step
   kInitialPointFailed,
   kFoldsFound,        ///< stop_after_folds folds were located
+  kStalled,           ///< ContinuationOptions::stall_points points at tiny, rejected-first steps
 };
 
 struct ContinuationSummary {

@@ -25,6 +25,11 @@ struct ContinuationOptions {
   /// corrector has jumped to another part of the branch).
   double max_corrector_distance{0.3};
   double max_step_growth{2.0};
+  /// The run ends as stalled when the last stall_points points came after at least half as
+  /// many rejected steps and together advanced less than initial_step in arclength (0:
+  /// never). A corrector that fails at every longer step otherwise creeps on at tiny steps
+  /// for thousands of points (harmonic balance deep in contact loss took 21 s to give up).
+  int stall_points{50};
   bool locate_events{true};
   /// Folds among the events (false: only the monitors' sign changes are located, e.g. on a
   /// path that only searches for a grazing orbit).

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <stdexcept>
 
 #include "hertzcont/core/check.h"
@@ -21,6 +22,7 @@ const char* TerminationName(ContinuationTermination t) {
     case ContinuationTermination::kStepTooSmall: return "step too small";
     case ContinuationTermination::kInitialPointFailed: return "initial point did not converge";
     case ContinuationTermination::kFoldsFound: return "found the requested folds";
+    case ContinuationTermination::kStalled: return "stalled";
   }
   return "?";
 }
@@ -491,6 +493,7 @@ bool ContinuationOptions::IsValid(std::string* why) const {
          CheckField(max_corrector_distance > 0.0, "max_corrector_distance", max_corrector_distance,
                     "be > 0", why) &&
          CheckField(max_step_growth > 1.0, "max_step_growth", max_step_growth, "be > 1", why) &&
+         CheckField(stall_points >= 0, "stall_points", stall_points, "be >= 0", why) &&
          CheckField(event_tolerance > 0.0, "event_tolerance", event_tolerance, "be > 0", why) &&
          CheckField(fold_tangent_tolerance >= 0.0 && fold_tangent_tolerance < 1e-3,
                     "fold_tangent_tolerance", fold_tangent_tolerance, "lie in [0, 1e-3)", why) &&
@@ -606,6 +609,9 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
 
   double h = options.initial_step;
   Vector y_new, t_new;
+  // The stall guard's window: per accepted point, its step and the rejections before it.
+  std::deque<std::pair<double, int>> recent;
+  int rejected_since_point = 0;
   while (true) {
     if (static_cast<int>(branch.points.size()) >= options.max_points) {
       return finish(ContinuationTermination::kMaxPoints, "");
@@ -625,6 +631,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     }
     if (!accepted) {
       ++summary.rejected_steps;
+      ++rejected_since_point;
       if (h <= options.min_step) {
         return finish(ContinuationTermination::kStepTooSmall,
                       "the corrector failed at lambda = " + FormatValue(y[ws.n]) +
@@ -760,6 +767,28 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       return finish(ContinuationTermination::kMaxPoints, "stopped by the observer");
     }
     if (beyond) return finish(ContinuationTermination::kReachedBoundary, "");
+    if (options.stall_points > 0) {
+      // The creep this catches: a step fails, halves down to ~min_step, then doubles over a
+      // dozen points until it fails again; the points advance by a few times the step at
+      // which it fails.
+      recent.emplace_back(h_used, rejected_since_point);
+      if (static_cast<int>(recent.size()) > options.stall_points) recent.pop_front();
+      double advance = 0.0;
+      int rejections = 0;
+      for (const auto& [step, rejected] : recent) {
+        advance += step;
+        rejections += rejected;
+      }
+      if (static_cast<int>(recent.size()) == options.stall_points &&
+          2 * rejections >= options.stall_points && advance < options.initial_step) {
+        return finish(ContinuationTermination::kStalled,
+                      "the last " + std::to_string(options.stall_points) + " points came after " +
+                          std::to_string(rejections) + " failed steps and advanced only " +
+                          FormatValue(advance) + " in arclength, to lambda = " +
+                          FormatValue(point.lambda));
+      }
+    }
+    rejected_since_point = 0;
     if (options.stop_after_folds > 0) {
       const auto folds = std::count_if(branch.events.begin(), branch.events.end(),
                                        [](const Event& e) { return e.type == EventType::kFold; });
