@@ -160,15 +160,21 @@ TEST(FrequencyResponse, ReportsGrazingWhenTheResonanceLosesContact) {
   EXPECT_NEAR(g.orbit.eta_min, -1.5, 1e-8);
 }
 
-TEST(FrequencyResponse, FromAboveMeetsTheSameTwoFoldsFirst) {
-  // Traced down from omega_max, the first two folds are the same as traced up (AUTO-07p's
-  // values, data/reference/public_checks.json), although the branch runs the other way.
+// As `hertzcont jumps` runs: down from omega = 1.5 until two folds are found.
+FrequencyResponseOptions JumpsOptions() {
   FrequencyResponseOptions options;
   options.stability = false;
   options.stop_after_two_folds = true;
   options.from_above = true;
   options.omega_min = 0.2;
   options.omega_max = 1.5;
+  return options;
+}
+
+TEST(FrequencyResponse, FromAboveMeetsTheSameTwoFoldsFirst) {
+  // Traced down from omega_max, the first two folds are the same as traced up (AUTO-07p's
+  // values, data/reference/public_checks.json), although the branch runs the other way.
+  FrequencyResponseOptions options = JumpsOptions();
   const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
   ASSERT_TRUE(r.ok()) << r.summary.BriefReport();
   ASSERT_EQ(r.folds.size(), 2u);
@@ -184,12 +190,7 @@ TEST(FrequencyResponse, HarmonicBalanceDeepInContactLossStallsInsteadOfCreeping)
   // a dozen points, again and again: 3583 points and 21 s before "step too small". The stall
   // guard ends it within its window (measured: 67 points, 0.23 s), with the same verdict
   // that harmonic balance cannot follow this branch.
-  FrequencyResponseOptions options;
-  options.stability = false;
-  options.stop_after_two_folds = true;
-  options.from_above = true;
-  options.omega_min = 0.2;
-  options.omega_max = 1.5;
+  FrequencyResponseOptions options = JumpsOptions();
   const FrequencyResponse r = HertzFrequencyResponse(0.018, 0.005, options);
   EXPECT_FALSE(r.ok());
   EXPECT_EQ(r.summary.termination, ContinuationTermination::kStalled) << r.BriefReport();
