@@ -371,6 +371,9 @@ TEST(Shooting, TracesAStronglyImpactingResonanceDownToItsJumpDownFold) {
   int checked = 0;
   for (const ResponsePoint& p : r.points) {
     if (!p.stable || p.orbit.min_gap > 0.0 || p.omega > 0.785 || checked >= 3) continue;
+    // Next to the fold the stable orbit's basin shrinks to nothing (like sqrt(omega -
+    // omega_fold)): at 5e-5 above it the perturbation below sent CVODE to the small orbit.
+    if (std::abs(p.omega - r.folds[0].omega) < 2e-3) continue;
     Vector q(1), v(1);
     q << p.harmonics[0] + 1e-3;
     v << p.harmonics[1] - 1e-3;
@@ -390,6 +393,29 @@ TEST(Shooting, TracesAStronglyImpactingResonanceDownToItsJumpDownFold) {
   ASSERT_EQ(down.folds.size(), 2u);
   EXPECT_NEAR(down.folds[0].omega, r.folds[0].omega, 1e-6);
   EXPECT_NEAR(down.folds[1].omega, r.folds[1].omega, 1e-9);
+}
+
+TEST(Shooting, DefaultStepsDoNotJumpOverTheSubharmonicTongue) {
+  // On [1.9, 2.1] with default steps the run used to go from 1.957 to 2.034 in one step,
+  // across both doublings of the 0.055-wide tongue, and report none. The monitor guard
+  // shortens the steps while det(M + I) heads for zero (measured: both found, 9 points).
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.omega_min = 1.9;
+  options.omega_max = 2.1;
+  const FrequencyResponse r = HertzFrequencyResponse(0.6, 0.01, options);
+  ASSERT_TRUE(r.ok()) << r.BriefReport();
+  std::vector<double> doublings;
+  for (const ResponseEvent& e : r.events) {
+    if (e.type == "period-doubling") doublings.push_back(e.omega);
+  }
+  ASSERT_EQ(doublings.size(), 2u);
+  EXPECT_NEAR(doublings[0], 1.968733484, 1e-8);  // as on the finely stepped curve below
+  EXPECT_NEAR(doublings[1], 2.023187559, 1e-8);
+  options.continuation.guard_monitors = false;
+  const FrequencyResponse unguided = HertzFrequencyResponse(0.6, 0.01, options);
+  EXPECT_TRUE(std::none_of(unguided.events.begin(), unguided.events.end(),
+                           [](const ResponseEvent& e) { return e.type == "period-doubling"; }));
 }
 
 // The 1:2 subharmonic tongue of the period-1 orbit near omega = 2 (sigma = 0.6, zeta = 0.01,

@@ -31,6 +31,10 @@ struct ContinuationOptions {
   /// for thousands of points (harmonic balance deep in contact loss took 21 s to give up).
   int stall_points{50};
   bool locate_events{true};
+  /// Where a monitor heads for zero, the next step goes no further than its extrapolated
+  /// zero: two sign changes within one step (a narrow tongue, a brief contact loss) would
+  /// show none at its ends.
+  bool guard_monitors{true};
   /// Folds among the events (false: only the monitors' sign changes are located, e.g. on a
   /// path that only searches for a grazing orbit).
   bool locate_folds{true};

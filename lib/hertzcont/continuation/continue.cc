@@ -471,6 +471,30 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
   }
 }
 
+// A step that holds two sign changes of a monitor shows none at its ends: a narrow
+// period-doubling tongue (0.055 wide near omega = 2) or a brief contact loss went unseen
+// between two points of an unguided run. So where a monitor heads for zero, the next step
+// goes no further than its linear extrapolation's zero: it then lands past a single crossing
+// (which event location finds) or nearer a dip, whose two crossings it then sees unless they
+// lie closer together than the shortened steps.
+double MonitorGuardedStep(const ContinuationOptions& options,
+                          const std::vector<BranchPoint>& points, double h_used, double h) {
+  if (!options.guard_monitors || points.size() < 2) return h;
+  const Vector& now = points.back().monitors;
+  const Vector& before = points[points.size() - 2].monitors;
+  if (now.size() != before.size()) return h;
+  for (int i = 0; i < now.size(); ++i) {
+    const double a = std::abs(before[i]), b = std::abs(now[i]);
+    if (!std::isfinite(a) || !std::isfinite(b) || before[i] * now[i] <= 0.0 || b >= a) continue;
+    // At most a fourfold cut per point: a monitor that hovers near zero (a multiplier's
+    // modulus near 1 along an impacting branch, a branch born at the zero) must not pin the
+    // step to min_step.
+    const double to_zero = b / (a - b) * h_used;
+    h = std::min(h, std::max({to_zero, 0.25 * h, options.min_step}));
+  }
+  return h;
+}
+
 }  // namespace
 
 bool ContinuationOptions::IsValid(std::string* why) const {
@@ -804,6 +828,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
                                      0.5, options.max_step_growth);
     if (angle > 0.5 * options.max_tangent_angle) growth = std::min(growth, 1.0);
     h = std::clamp(h * growth, options.min_step, options.max_step);
+    h = MonitorGuardedStep(options, branch.points, h_used, h);
   }
 }
 

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include "hertzcont/core/check.h"
 
@@ -111,7 +109,6 @@ VariationalResult TaylorVariational(const PowerLawForce& law, double mass,
   int steps = 0;
   // The state reached, for a finish or for the caller's CVODE to go on from.
   const auto reached = [&](bool ok, const char* why) {
-    if (getenv("DBG") && !ok) fprintf(stderr, "declined at %g of [%g, %g] (%d steps): %s\n", t, t0, t1, steps, why);
     result.ok = ok;
     if (why != nullptr) result.message = why;
     result.t_end = t;

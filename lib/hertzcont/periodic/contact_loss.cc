@@ -468,6 +468,11 @@ bool FirstGrazingOrbit(double zeta, const TwoParameterOptions& options, double e
     // truncation (the grazing system corrects it); shooting's is exact at no extra cost.
     c.max_step = std::max(c.max_step, ContinuationOptions{}.max_step);
     c.locate_folds = false;
+    // Unguided steps, as before the monitor guard: the guard lands a point next to the
+    // grazing zero, which changes the side the located orbit falls on. Shooting's grazing
+    // system, whose period map has a kink there, then failed from the orbit 2e-11 on the
+    // contact side (it converges from the one 2e-11 on the bouncing side).
+    c.guard_monitors = false;
     if (options.method == PeriodicMethod::kHarmonicBalance) c.event_tolerance = 1e-4;
     c.lambda_min = omega_start;
     c.lambda_max = omega_end;
