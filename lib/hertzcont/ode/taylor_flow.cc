@@ -154,8 +154,8 @@ VariationalResult TaylorVariational(const PowerLawForce& law, double mass,
       v[K + 1] = (g - law.stiffness * p[K] - law.damping * v[K]) * inv_mass * inv;
       for (int j = 0; j < columns; ++j) {
         const Series& zq = yq[static_cast<size_t>(j)];
-        double convolution = 0.0;
-        for (int i = 0; i <= k; ++i) convolution += stiffness[static_cast<size_t>(i)] * zq[K - static_cast<size_t>(i)];
+        double convolution = 0.0;  // coefficient k of stiffness * dq
+        for (size_t i = 0; i <= K; ++i) convolution += stiffness[i] * zq[K - i];
         double load_term = 0.0;
         // dg/domega = -a (t0 + h) sin(w (t0 + h)); dg/dscale = unit cos(w (t0 + h)).
         if (j == 2) load_term = -a * (t * s[K] + (k > 0 ? s[K - 1] : 0.0));
@@ -174,10 +174,9 @@ VariationalResult TaylorVariational(const PowerLawForce& law, double mass,
       sensitivity_scale = std::max({sensitivity_scale, std::abs(y[static_cast<size_t>(j)][0]),
                                     std::abs(y[static_cast<size_t>(j)][1])});
     }
-    const double factor = 1.0;
-    const double state_tol = factor * (options.relative_tolerance * state_scale + options.absolute_tolerance);
+    const double state_tol = options.relative_tolerance * state_scale + options.absolute_tolerance;
     const double sensitivity_tol =
-        factor * (options.relative_tolerance * sensitivity_scale + options.absolute_tolerance);
+        options.relative_tolerance * sensitivity_scale + options.absolute_tolerance;
     double h = span;
     for (int k = order - 1; k <= order; ++k) {
       const auto K = static_cast<size_t>(k);
@@ -193,9 +192,8 @@ VariationalResult TaylorVariational(const PowerLawForce& law, double mass,
     // A radius read from two terms can be fooled where they vanish together: grow by at most 4.
     if (last_step > 0.0) h = std::min(h, 4.0 * last_step);
     h = MinimumBound(law, q, v, order, std::min(h, t1 - t));
-    if (h < 1e-7 * span || ++steps > 20000) {
-      return reached(false, "the steps collapse beside a minimum that nearly grazes");
-    }
+    if (h < 1e-7 * span) return reached(false, "the steps collapse beside a minimum that nearly grazes");
+    if (++steps > 20000) return reached(false, "more than 20000 steps");
     if (ZeroAhead(law, q, v, order, h)) return reached(false, "contact loss ahead");
     const bool last = t + h >= t1;
     if (last) h = t1 - t;
