@@ -330,6 +330,22 @@ TEST(SigmaStar, ExtrapolatedHarmonicBalanceAgreesWithShootingTo1e10) {
   EXPECT_NEAR(hb.omega_star, reference.omega_star, 1e-7);
 }
 
+TEST(SigmaStar, ShootingAgreesWithHarmonicBalanceAtLightDamping) {
+  // At light damping I - M is nearly singular near resonance and amplifies shooting's
+  // residual noise (~1e-11 at rtol 1e-12) into Newton steps of up to ~6e-10: with a 1e-11
+  // tolerance the boundary's start failed at zeta = 0.002, 0.003 and 0.008. Measured now:
+  // 5.3e-11, 1.9e-11 and 4.7e-12 relative from extrapolated harmonic balance.
+  for (double zeta : {0.002, 0.003, 0.008}) {
+    TwoParameterOptions shooting;
+    shooting.method = PeriodicMethod::kShooting;
+    const ContactLossBoundary s = HertzSigmaStar(zeta, shooting);
+    ASSERT_TRUE(s.ok()) << zeta << ": " << s.summary.BriefReport();
+    const ContactLossBoundary hb = HertzSigmaStar(zeta);
+    ASSERT_TRUE(hb.ok()) << zeta << ": " << hb.summary.BriefReport();
+    EXPECT_NEAR(s.sigma_star / hb.sigma_star, 1.0, 1e-9) << zeta;
+  }
+}
+
 TEST(SigmaStar, MapIsTheSameOnOneAndTwoThreads) {
   std::vector<double> zetas;
   for (int i = 0; i < 6; ++i) zetas.push_back(0.003 + 0.001 * i);

@@ -114,8 +114,11 @@ struct NewtonMonitor {
     if (step <= 0.1 * tolerance) return kConverged;
     if (iteration >= 2) {
       // Residuals computed by an integrator carry its noise, and Newton stalls at the floor it
-      // sets: a stall after a step within a few tolerances is convergence to that floor.
-      if (theta >= 1.0 && last <= 3.0 * tolerance && step <= 10.0 * tolerance) return kConverged;
+      // sets: a stall after a step within ten tolerances is convergence to that floor. (At
+      // light damping the inverse Jacobian amplifies the noise some 400-fold: shooting's
+      // grazing system at zeta = 0.002 wandered between 3e-10 and 6e-10 at a 1e-10
+      // tolerance, which a bound of three tolerances refused.)
+      if (theta >= 1.0 && last <= 10.0 * tolerance && step <= 30.0 * tolerance) return kConverged;
       if (theta >= 1.0 && iteration >= 3) return kDiverged;
       if (theta < 1.0 && step * theta / (1.0 - theta) <= tolerance) return kConverged;
     }

@@ -247,12 +247,15 @@ std::vector<BranchPoint> RunPoints(const Branch& run, bool to_first_fold, const 
 }
 
 ContinuationOptions TwoParameterSettings(const TwoParameterOptions& options, double sigma_lo,
-                                         double sigma_hi, int direction,
-                                         bool second_derivatives = false) {
+                                         double sigma_hi, int direction) {
   ContinuationOptions c = options.continuation;
-  if (options.method == PeriodicMethod::kShooting && second_derivatives) {
-    // The fold system's test function is a bordered solve on the integrated monodromy, which
-    // amplifies the integrator's noise (relative_tolerance) about a hundredfold near the fold.
+  if (options.method == PeriodicMethod::kShooting) {
+    // Newton's steps carry the integrator's noise (relative_tolerance) amplified by the
+    // inverse Jacobian: near resonance I - M is nearly singular, the more so the lighter the
+    // damping, and the fold system's test function is itself a bordered solve on the
+    // monodromy. Measured on the grazing system at zeta = 0.003: residuals at the 1e-11
+    // floor, steps wandering between 1.2e-10 and 5e-9, so a 1e-11 tolerance was never met
+    // and the boundary's start failed at zeta = 0.002, 0.003 and 0.008.
     c.newton_tolerance =
         std::max(c.newton_tolerance, 100.0 * options.shooting.integrator.relative_tolerance);
   }
@@ -341,7 +344,7 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
       Vector z0(n + 1);
       z0 << fold.point.u, fold.point.lambda;
       FoldSystem system(family, fold.point.tangent.head(n), z0, lambda0);
-      ContinuationOptions c = TwoParameterSettings(options, lo, hi, direction, true);
+      ContinuationOptions c = TwoParameterSettings(options, lo, hi, direction);
       if (direction == toward_cusp) c.stop_after_folds = 1;
       // The locus ends where the fold orbit starts to lose contact. Harmonic balance of the
       // switched force converges too slowly in H to go on; shooting could, but beyond grazing
