@@ -334,8 +334,10 @@ TEST(SigmaStar, ShootingAgreesWithHarmonicBalanceAtLightDamping) {
   // At light damping I - M is nearly singular near resonance and amplifies shooting's
   // residual noise (~1e-11 at rtol 1e-12) into Newton steps of up to ~6e-10: with a 1e-11
   // tolerance the boundary's start failed at zeta = 0.002, 0.003 and 0.008. Measured now:
-  // 5.3e-11, 1.9e-11 and 4.7e-12 relative from extrapolated harmonic balance.
-  for (double zeta : {0.002, 0.003, 0.008}) {
+  // 1.1e-10, 1.7e-10 and 4e-12 relative from extrapolated harmonic balance. At zeta = 0.001
+  // the start still fails at rtol 1e-12 and is retried at 1e-13 (the summary says so):
+  // 1.3e-10.
+  for (double zeta : {0.001, 0.002, 0.003, 0.008}) {
     TwoParameterOptions shooting;
     shooting.method = PeriodicMethod::kShooting;
     const ContactLossBoundary s = HertzSigmaStar(zeta, shooting);
@@ -343,6 +345,9 @@ TEST(SigmaStar, ShootingAgreesWithHarmonicBalanceAtLightDamping) {
     const ContactLossBoundary hb = HertzSigmaStar(zeta);
     ASSERT_TRUE(hb.ok()) << zeta << ": " << hb.summary.BriefReport();
     EXPECT_NEAR(s.sigma_star / hb.sigma_star, 1.0, 1e-9) << zeta;
+    std::printf("zeta = %.3f: shooting %.15f, HB %.15f (%s)\n", zeta, s.sigma_star,
+                hb.sigma_star, s.summary.message.c_str());
+    EXPECT_EQ(s.summary.message.find("retried") != std::string::npos, zeta < 0.0015) << zeta;
   }
 }
 

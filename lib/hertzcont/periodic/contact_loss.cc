@@ -649,14 +649,38 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
   return result;
 }
 
+// Shooting's Newton steps carry the integrator's noise times the inverse Jacobian, which
+// grows like 1/zeta near resonance: at zeta = 0.001 and rtol 1e-12 the grazing system's start
+// stalled above its tolerance. A start that fails so is retried once at a tenth of the
+// integrator's tolerances (measured: rtol 1e-13 starts at zeta = 0.001), and the summary says so.
+ContactLossBoundary TraceBoundaryRetrying(double zeta, const TwoParameterOptions& options,
+                                          bool whole_curve) {
+  ContactLossBoundary result = TraceBoundary(zeta, options, whole_curve);
+  const IntegratorOptions& integrator = options.shooting.integrator;
+  if (options.method != PeriodicMethod::kShooting ||
+      result.summary.termination != ContinuationTermination::kInitialPointFailed ||
+      integrator.relative_tolerance < 1e-14) {
+    return result;
+  }
+  TwoParameterOptions tighter = options;
+  tighter.shooting.integrator.relative_tolerance = 0.1 * integrator.relative_tolerance;
+  tighter.shooting.integrator.absolute_tolerance = 0.1 * integrator.absolute_tolerance;
+  ContactLossBoundary retried = TraceBoundary(zeta, tighter, whole_curve);
+  if (!retried.ok()) return result;
+  retried.summary.message = "retried at rtol " +
+                            FormatValue(tighter.shooting.integrator.relative_tolerance) +
+                            " after: " + result.summary.message;
+  return retried;
+}
+
 }  // namespace
 
 ContactLossBoundary HertzContactLossBoundary(double zeta, const TwoParameterOptions& options) {
-  return TraceBoundary(zeta, options, /*whole_curve=*/true);
+  return TraceBoundaryRetrying(zeta, options, /*whole_curve=*/true);
 }
 
 ContactLossBoundary HertzSigmaStar(double zeta, const TwoParameterOptions& options) {
-  return TraceBoundary(zeta, options, /*whole_curve=*/false);
+  return TraceBoundaryRetrying(zeta, options, /*whole_curve=*/false);
 }
 
 std::vector<ContactLossBoundary> HertzSigmaStarMap(const std::vector<double>& zetas,
