@@ -205,9 +205,9 @@ int Orientation(const Workspace& ws, const Vector& border, const Vector& t,
   double log_sum = 0.0;
   const int sign = ws.lu.Sign(&log_sum);
   if (sign == 0) return 0;
-  // |det| with the border's component along t divided out: |t . w| itself.
-  if (log_abs_det != nullptr) log_abs_det[0] = log_sum - std::log(std::abs(border.dot(t)));
   const double along = border.dot(t);
+  // |det| with the border's component along t divided out: |t . w| itself.
+  if (log_abs_det != nullptr) *log_abs_det = log_sum - std::log(std::abs(along));
   return along > 0.0 ? sign : along < 0.0 ? -sign : 0;
 }
 

@@ -56,11 +56,19 @@ HarmonicLoad Shooting::LoadAt(double omega, double scale) const {
 }
 
 ShootingFlow Shooting::Flow(const Vector& u, double lambda) const {
+  // An accepted point's stability monitor and its reported multipliers integrate the same
+  // period: the last flow is kept by exact (u, lambda).
+  if (last_flow_lambda_ == lambda && last_flow_u_.size() == u.size() && last_flow_u_ == u) {
+    return last_flow_;
+  }
   ShootingFlow flow = FlowTo(u, OmegaAt(lambda), ScaleAt(lambda), 0.0);
   if (flow.ok) {
     flow.parameter_sensitivity =
         flow.load_sensitivity.col(parameter_ == Parameter::kOmega ? 0 : 1);
   }
+  last_flow_u_ = u;
+  last_flow_lambda_ = lambda;
+  last_flow_ = flow;
   return flow;
 }
 

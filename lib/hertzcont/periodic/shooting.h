@@ -2,12 +2,14 @@
 /// Periodic orbits of a forced Oscillator by single shooting: the unknown is the state
 /// x0 = (q, q') at tau = section_time (0 by default), the residual x(T) - x0 over one forcing period
 /// T = 2 pi / omega. Its Jacobian is the monodromy matrix, built segment by segment across
-/// contact switches: contact phases by CVODE on the variational equations, free flights in
-/// closed form, and the saltation matrix at every switch, so it is exact for impacting orbits.
+/// contact switches: contact phases on the variational equations (Taylor series for power-law
+/// contacts, CVODE otherwise and near switches), free flights in closed form, and the
+/// saltation matrix at every switch, so it is exact for impacting orbits.
 /// A ContinuationProblem in lambda = omega or lambda = forcing scale, like HarmonicBalance.
+#include <cmath>
 #include <complex>
-#include <string>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "hertzcont/continuation/continuation_problem.h"
@@ -103,6 +105,9 @@ class Shooting final : public ContinuationProblem, public TwoParameterPeriodic {
   // curve's summaries ask for the same points again (they had been 15 % of a curve). Bounded;
   // one Shooting per thread, like HarmonicBalance's work buffers.
   mutable std::map<std::vector<double>, PeriodicResponse> analyses_;
+  mutable Vector last_flow_u_;
+  mutable double last_flow_lambda_{NAN};
+  mutable ShootingFlow last_flow_;
 };
 
 }  // namespace hertzcont
