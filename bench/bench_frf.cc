@@ -53,6 +53,7 @@ void BM_FrfCurve(benchmark::State& state) {
   }
   state.counters["points"] = static_cast<double>(check.points.size());
   state.counters["evaluations"] = check.summary.evaluations;
+  state.counters["factorisations"] = check.summary.factorisations;
   state.counters["fold_err"] =
       std::max(std::abs(check.folds[0].omega - kFoldDown), std::abs(check.folds[1].omega - kFoldUp));
 }

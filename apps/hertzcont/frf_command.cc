@@ -287,6 +287,7 @@ class FrfCommand final : public ResponseCommandBase {
              {{"points", r.summary.points},
               {"newton_iterations", r.summary.newton_iterations},
               {"evaluations", r.summary.evaluations},
+              {"factorisations", r.summary.factorisations},
               {"rejected_steps", r.summary.rejected_steps},
               {"adaptations", r.summary.adaptations},
               {"seconds", r.summary.seconds},

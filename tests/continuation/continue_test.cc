@@ -25,6 +25,15 @@ class Cubic final : public ContinuationProblem {
   void Monitors(const Vector& u, double, Vector* values) const override { *values = u; }
 };
 
+// The cubic's window: both folds inside, steps short enough to see the middle part.
+ContinuationOptions CubicWindow() {
+  ContinuationOptions options;
+  options.lambda_min = -1.0;
+  options.lambda_max = 1.0;
+  options.max_step = 0.1;
+  return options;
+}
+
 TEST(ContinuationOptions, DefaultsAreValid) {
   std::string why;
   EXPECT_TRUE(ContinuationOptions{}.IsValid(&why)) << why;
@@ -32,14 +41,15 @@ TEST(ContinuationOptions, DefaultsAreValid) {
   bad.min_step = 1.0;
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_EQ(why, "min_step = 1 must lie in (0, initial_step]");
+  ContinuationOptions chord;
+  chord.chord_contraction = 1.0;
+  EXPECT_FALSE(chord.IsValid(&why));
+  EXPECT_EQ(why, "chord_contraction = 1 must lie in [0, 1)");
 }
 
 TEST(Continue, TracesTheCubicThroughBothFoldsAndLocatesThem) {
   Cubic problem;
-  ContinuationOptions options;
-  options.lambda_min = -1.0;
-  options.lambda_max = 1.0;
-  options.max_step = 0.1;
+  const ContinuationOptions options = CubicWindow();
   const Branch branch = Continue(problem, Vector::Constant(1, 1.3), -1.0, options);
   ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
       << branch.summary.BriefReport();
@@ -89,6 +99,55 @@ class Transcritical final : public ContinuationProblem {
     return true;
   }
 };
+
+// The same cubic, declared cheap to evaluate without its Jacobian: the corrector takes chord
+// steps with the factorisation it holds.
+class ChordCubic final : public ContinuationProblem {
+ public:
+  int num_unknowns() const override { return cubic_.num_unknowns(); }
+  bool Evaluate(const Vector& u, double lambda, Vector* f, Matrix* ju, Vector* jl) const override {
+    return cubic_.Evaluate(u, lambda, f, ju, jl);
+  }
+  bool CheapResidual() const override { return true; }
+  int num_monitors() const override { return 1; }
+  void Monitors(const Vector& u, double lambda, Vector* values) const override {
+    cubic_.Monitors(u, lambda, values);
+  }
+
+ private:
+  Cubic cubic_;
+};
+
+TEST(Continue, ChordStepsGiveTheSameFoldsWithFewerFactorisations) {
+  ChordCubic problem;
+  ContinuationOptions options = CubicWindow();
+  const Branch chord = Continue(problem, Vector::Constant(1, 1.3), -1.0, options);
+  options.chord_contraction = 0.0;
+  const Branch newton = Continue(problem, Vector::Constant(1, 1.3), -1.0, options);
+  ASSERT_EQ(chord.summary.termination, ContinuationTermination::kReachedBoundary)
+      << chord.summary.BriefReport();
+  // Against the closed form, to the same accuracy as Newton's corrector.
+  EXPECT_NEAR(chord.points.back().u[0], -1.324717957244746, 1e-10);
+  const double lambda_fold = 2.0 / (3.0 * std::sqrt(3.0));
+  int folds = 0;
+  for (const Event& e : chord.events) {
+    if (e.type != EventType::kFold) continue;
+    ++folds;
+    EXPECT_TRUE(e.located);
+    EXPECT_NEAR(std::abs(e.point.lambda), lambda_fold, 1e-12);
+    EXPECT_NEAR(std::abs(e.point.u[0]), 1.0 / std::sqrt(3.0), 1e-8);
+  }
+  EXPECT_EQ(folds, 2);
+  // Every point is on the branch (its residual, evaluated afresh, within Newton's tolerance).
+  for (const BranchPoint& p : chord.points) {
+    const double x = p.u[0];
+    EXPECT_LT(std::abs(x * x * x - x + p.lambda), 1e-10) << "lambda = " << p.lambda;
+  }
+  EXPECT_GT(chord.summary.evaluations, chord.summary.factorisations);
+  EXPECT_LT(chord.summary.factorisations, newton.summary.factorisations)
+      << chord.summary.BriefReport() << "\n" << newton.summary.BriefReport();
+  EXPECT_EQ(newton.summary.evaluations, newton.summary.factorisations);
+}
 
 TEST(Continue, LocatesTheBranchPointOnBothCrossingBranches) {
   Transcritical problem;

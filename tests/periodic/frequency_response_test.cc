@@ -113,6 +113,30 @@ TEST(FrequencyResponse, DefaultAccuracyHoldsAtEveryPoint) {
   }
 }
 
+TEST(FrequencyResponse, ChordStepsLocateTheSameFoldsAsNewton) {
+  // The benchmark curve with the default chord corrector and with Newton's factorisation at
+  // every iteration: both locate each fold where its tangent's omega component vanishes, to
+  // fold_tangent_tolerance (1e-12), so their omegas must agree far below the 1e-9 the
+  // benchmark asks for (measured: 1e-14). The fold's state is pinned only to that tolerance
+  // over omega'' along the branch (~1e-9; measured 0.3e-9..2.9e-9 apart), so it is held to
+  // the benchmark's 1e-8. Measured: 78 factorisations against Newton's 155.
+  FrequencyResponseOptions options;
+  options.stability = false;
+  const FrequencyResponse chord = HertzFrequencyResponse(0.013, 0.005, options);
+  options.continuation.chord_contraction = 0.0;
+  const FrequencyResponse newton = HertzFrequencyResponse(0.013, 0.005, options);
+  ASSERT_EQ(chord.folds.size(), 2u) << chord.BriefReport();
+  ASSERT_EQ(newton.folds.size(), 2u) << newton.BriefReport();
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_TRUE(chord.folds[f].located);
+    EXPECT_NEAR(chord.folds[f].omega, newton.folds[f].omega, 1e-12);
+    EXPECT_NEAR(chord.folds[f].orbit.eta_min, newton.folds[f].orbit.eta_min, 1e-8);
+    EXPECT_NEAR(chord.folds[f].orbit.eta_max, newton.folds[f].orbit.eta_max, 1e-8);
+  }
+  EXPECT_LT(chord.summary.factorisations, 0.6 * newton.summary.factorisations)
+      << chord.BriefReport() << "\n" << newton.BriefReport();
+}
+
 TEST(FrequencyResponse, JumpLabelsStabilityAndInvariantAlongTheBenchmarkCurve) {
   const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, FrequencyResponseOptions{});
   ASSERT_TRUE(r.ok()) << r.BriefReport();
@@ -188,13 +212,15 @@ TEST(FrequencyResponse, HarmonicBalanceDeepInContactLossStallsInsteadOfCreeping)
   // jumps' run at sigma = 0.018 by harmonic balance: past grazing the corrector fails at
   // every step longer than ~1e-3, and the step used to halve to min_step and double back over
   // a dozen points, again and again: 3583 points and 21 s before "step too small". The stall
-  // guard ends it within its window (measured: 67 points, 0.23 s), with the same verdict
-  // that harmonic balance cannot follow this branch.
+  // guard ends it within a few of its windows (measured: 67 points, 0.23 s with Newton's
+  // corrector; 234 points, 0.56 s with chord steps, whose cheaper failures let the creep
+  // advance a little further per window), with the same verdict that harmonic balance
+  // cannot follow this branch.
   FrequencyResponseOptions options = JumpsOptions();
   const FrequencyResponse r = HertzFrequencyResponse(0.018, 0.005, options);
   EXPECT_FALSE(r.ok());
   EXPECT_EQ(r.summary.termination, ContinuationTermination::kStalled) << r.BriefReport();
-  EXPECT_LT(r.points.size(), 200u);
+  EXPECT_LT(r.points.size(), 400u);
   ASSERT_FALSE(r.points.empty());
   EXPECT_TRUE(r.points.back().contact_loss);
   // The guard is off with stall_points = 0 (not run here: that is the 21 s creep).

@@ -49,7 +49,8 @@ struct ContinuationSummary {
   int points{};
   int rejected_steps{};
   int newton_iterations{};
-  int evaluations{};       ///< residual + Jacobian evaluations
+  int evaluations{};       ///< residual evaluations, with or without the Jacobian
+  int factorisations{};    ///< LU factorisations of the bordered Jacobian (each with its Jacobian)
   int adaptations{};       ///< discretisation changes (Adapt returned true)
   double seconds{};
 

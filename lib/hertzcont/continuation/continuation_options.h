@@ -25,6 +25,12 @@ struct ContinuationOptions {
   /// corrector has jumped to another part of the branch).
   double max_corrector_distance{0.3};
   double max_step_growth{2.0};
+  /// For problems with a cheap residual (ContinuationProblem::CheapResidual), the corrector
+  /// keeps the factorisation it holds (the last point's, then its own) while each chord step
+  /// shrinks the correction by this factor or more; a slower one brings a fresh factorisation
+  /// (0: Newton's factorisation at every iteration). At 0.25 the benchmark curve takes 2.3
+  /// times fewer factorisations for the same points (docs/performance.md).
+  double chord_contraction{0.25};
   /// The run ends as stalled when the last stall_points points came after at least half as
   /// many rejected steps and together advanced less than initial_step in arclength (0:
   /// never). A corrector that fails at every longer step otherwise creeps on at tiny steps

@@ -25,6 +25,11 @@ class ContinuationProblem {
   virtual bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
                         Vector* jacobian_lambda) const = 0;
 
+  /// True when the residual alone costs far less than with its Jacobian (harmonic balance: an
+  /// FFT pair against an O(n^3) factorisation): the corrector then takes chord steps with a
+  /// factorisation it holds (ContinuationOptions::chord_contraction).
+  virtual bool CheapResidual() const { return false; }
+
   /// Scalar test functions located by the driver where they change sign (e.g. eta_min + 3/2).
   virtual int num_monitors() const { return 0; }
   virtual MonitorKind monitor_kind(int /*i*/) const { return MonitorKind::kOther; }

@@ -75,15 +75,22 @@ struct BorderedSolver {
 };
 
 // Buffers of the Newton and tangent solves, sized once per discretisation (no allocation in
-// the Newton loop).
+// the Newton loop), and the provenance of the factorisation they hold.
 struct Workspace {
   int n = -1;
   Vector residual, jacobian_lambda, rhs, delta, y_trial;
   Matrix jacobian, bordered;
   BorderedSolver lu;
-  int evaluations = 0;
+  int evaluations = 0, factorisations = 0;
+  // The factorisation is of [F_u F_lambda; border^T] at some earlier iterate; `drift` is how
+  // far the iterates have moved since (sum of the steps' inf-norms). null_vector: its null
+  // vector of [F_u F_lambda] (unit, border . null_vector > 0), computed when first needed.
+  bool factored = false;
+  Vector border, null_vector;
+  double drift = 0.0;
 
   void Resize(int size) {
+    factored = false;
     if (size == n) return;
     n = size;
     residual.resize(n);
@@ -142,23 +149,106 @@ void FillBordered(Workspace& ws, const Vector& border) {
   ws.bordered.row(n) = border.transpose();
 }
 
-// Newton on {F(y) = 0, t . (y - y_pred) = 0} from y = y_pred.
+// Evaluates residual and Jacobian at y and factorises [F_u F_lambda; border^T] there.
+bool Factorise(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
+               const Vector& border) {
+  ws.factored = false;
+  if (!Evaluate(problem, ws, y)) return false;
+  FillBordered(ws, border);
+  ++ws.factorisations;
+  if (!ws.lu.compute(ws.bordered)) return false;
+  ws.factored = true;
+  ws.border = border;
+  ws.null_vector.resize(0);
+  ws.drift = 0.0;
+  return true;
+}
+
+// Solves [F_u F_lambda; t^T] x = rhs with the factorisation held, whose border may differ
+// from t: with A = [F_u F_lambda] and z its null vector, x = x_b + alpha z solves A x = rhs_top
+// for any alpha, and alpha fixes t . x = rhs_n. (A chord step from the last point's
+// factorisation thus needs no refactorisation for the new tangent.)
+bool SolveBordered(Workspace& ws, const Vector& t, const Vector& rhs, Vector* x) {
+  x->noalias() = ws.lu.solve(rhs);
+  if (t.size() == ws.border.size() && t == ws.border) return true;
+  if (ws.null_vector.size() == 0) {
+    ws.null_vector = ws.lu.solve(Vector::Unit(ws.n + 1, ws.n));
+    const double norm = ws.null_vector.norm();
+    if (!std::isfinite(norm) || norm == 0.0) return false;
+    ws.null_vector /= norm;
+  }
+  const double along = t.dot(ws.null_vector);
+  if (!(std::abs(along) > 1e-8)) return false;
+  *x += ((rhs[ws.n] - t.dot(*x)) / along) * ws.null_vector;
+  return x->allFinite();
+}
+
+// Newton on {F(y) = 0, t . (y - y_pred) = 0} from y = y_pred. For problems whose residual is
+// cheap next to a factorisation (ContinuationProblem::CheapResidual), chord steps keep the
+// factorisation held (the last point's, or this corrector's) while each step contracts by
+// options.chord_contraction or better; a slower one brings a fresh factorisation.
+// *iterations counts factorisations plus a quarter of the chord steps (the step controller's
+// measure of the corrector's work).
 bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
              const Vector& y_pred, const ContinuationOptions& options, Vector* y,
              int* iterations) {
+  // A chord step costs a residual and a back-substitution; four of them weigh about one
+  // Newton iteration for the step controller (two let it cut the benchmark curve's steps
+  // to 38 points from 28 and cost 40 % more time).
+  constexpr int kChordsPerIteration = 4;
   const int n = ws.n;
+  const bool chord = options.chord_contraction > 0.0 && problem.CheapResidual();
   *y = y_pred;
   NewtonMonitor monitor{options.newton_tolerance};
-  for (int k = 0; k < options.max_newton_iterations; ++k) {
-    if (!Evaluate(problem, ws, *y)) return false;
-    FillBordered(ws, t);
+  bool refactor = !chord || !ws.factored;
+  if (!refactor) ws.drift = INFINITY;  // held from another corrector: not at this path
+  int factorisations = 0, chords = 0;
+  // The iteration budget is in Newton-iteration equivalents, chord steps at their weight.
+  const auto work = [&] { return kChordsPerIteration * factorisations + chords; };
+  while (work() < kChordsPerIteration * options.max_newton_iterations) {
+    const bool refactor_done = refactor;
+    if (refactor) {
+      if (!Factorise(problem, ws, *y, t)) return false;
+      // A chord step can understate the remaining error (an old Jacobian that is too stiff):
+      // Newton's contraction is judged afresh, or its first step would look like divergence.
+      if (chords > 0) monitor = NewtonMonitor{options.newton_tolerance};
+      ++factorisations;
+    } else {
+      ++ws.evaluations;
+      if (!problem.Evaluate(y->head(n), (*y)[n], &ws.residual, nullptr, nullptr) ||
+          !ws.residual.allFinite()) {
+        return false;
+      }
+      ++chords;
+    }
     ws.rhs.head(n) = -ws.residual;
     ws.rhs[n] = -t.dot(*y - y_pred);
-    if (!ws.lu.compute(ws.bordered)) return false;
-    ws.delta.noalias() = ws.lu.solve(ws.rhs);
+    if (!SolveBordered(ws, t, ws.rhs, &ws.delta)) {
+      if (refactor) return false;
+      refactor = true;  // the held factorisation's null vector is nearly orthogonal to t
+      continue;
+    }
+    const double step = ws.delta.lpNorm<Eigen::Infinity>();
+    if (!refactor) {
+      const double theta = step / monitor.previous;
+      // Chord steps that do not contract may already have led away (the first one from a
+      // held factorisation cannot be judged): Newton starts afresh from the predictor.
+      if (!std::isfinite(step) || (monitor.iteration > 0 && theta >= 1.0)) {
+        *y = y_pred;
+        monitor = NewtonMonitor{options.newton_tolerance};
+        refactor = true;
+        continue;
+      }
+      refactor = monitor.iteration > 0 && theta > options.chord_contraction;
+    } else {
+      refactor = !chord;
+    }
     *y += ws.delta;
-    *iterations = k + 1;
-    switch (monitor.Update(ws.delta.lpNorm<Eigen::Infinity>())) {
+    // Newton's step from the factorisation's own point leaves the tangent accurate to its
+    // size (below tolerance at convergence); chord steps move further from that point.
+    ws.drift = refactor_done ? 0.0 : ws.drift + step;
+    *iterations = factorisations + (chords + kChordsPerIteration - 1) / kChordsPerIteration;
+    switch (monitor.Update(step)) {
       case NewtonMonitor::kConverged: return true;
       case NewtonMonitor::kDiverged: return false;
       case NewtonMonitor::kContinue: break;
@@ -169,43 +259,47 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
 
 // Unit tangent at y, oriented so that t . orientation > 0.
 bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
-             const Vector& orientation, Vector* t) {
-  const int n = ws.n;
-  if (!Evaluate(problem, ws, y)) return false;
-  FillBordered(ws, orientation);
-  ws.rhs.setZero();
-  ws.rhs[n] = 1.0;
-  if (!ws.lu.compute(ws.bordered)) return false;
-  *t = ws.lu.solve(ws.rhs);
-  const double norm = t->norm();
-  if (!std::isfinite(norm) || norm == 0.0) return false;
-  *t /= norm;
-  return true;
-}
+             const Vector& orientation, Vector* t);
 
-// The corrector's last bordered matrix [J, J_lambda; t^T] was factorised one Newton step
-// before convergence: solving it for e_(n+1) gives the new tangent, oriented along t, at the
-// cost of one back-substitution. Its error is that of the last Newton step (below tolerance).
-bool TangentFromLastFactorisation(Workspace& ws, Vector* t) {
+// The null vector of the held factorisation's [F_u F_lambda], oriented along its border, at the
+// cost of one back-substitution.
+bool NullVectorOfFactorisation(Workspace& ws, Vector* t) {
   ws.rhs.setZero();
   ws.rhs[ws.n] = 1.0;
   *t = ws.lu.solve(ws.rhs);
   const double norm = t->norm();
   if (!std::isfinite(norm) || norm == 0.0) return false;
   *t /= norm;
+  ws.null_vector = *t;
   return true;
 }
 
-// sign(t . w) from the last factorisation of [F_u F_lambda; b^T] (BranchPoint::orientation):
+// The tangent at a point y just corrected on the hyperplane with normal `border`. Newton's last
+// factorisation was made one step before convergence, so its null vector is the tangent to the
+// last step's size (below tolerance); after chord steps the held factorisation may be a whole
+// step old, and y gets a fresh one (whose determinant the orientation then reads too).
+bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
+                            const Vector& border, const ContinuationOptions& options, Vector* t) {
+  if (!ws.factored || ws.drift > 10.0 * options.newton_tolerance) {
+    if (!Factorise(problem, ws, y, border)) return false;
+  }
+  return NullVectorOfFactorisation(ws, t);
+}
+
+bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
+             const Vector& orientation, Vector* t) {
+  return Factorise(problem, ws, y, orientation) && NullVectorOfFactorisation(ws, t);
+}
+
+// sign(t . w) from the held factorisation of [F_u F_lambda; b^T] (BranchPoint::orientation):
 // det = b . w and t is parallel to w, so sign(t . w) = sign(det) sign(b . t). (The dense
 // determinant's sign is the permutation's times the signs of U's diagonal: its magnitude would
 // overflow.)
-int Orientation(const Workspace& ws, const Vector& border, const Vector& t,
-                double* log_abs_det = nullptr) {
+int Orientation(const Workspace& ws, const Vector& t, double* log_abs_det = nullptr) {
   double log_sum = 0.0;
   const int sign = ws.lu.Sign(&log_sum);
   if (sign == 0) return 0;
-  const double along = border.dot(t);
+  const double along = ws.border.dot(t);
   // |det| with the border's component along t divided out: |t . w| itself.
   if (log_abs_det != nullptr) *log_abs_det = log_sum - std::log(std::abs(along));
   return along > 0.0 ? sign : along < 0.0 ? -sign : 0;
@@ -258,8 +352,8 @@ struct Segment {
     const Vector pred = Predictor(s);
     if (!Correct(problem, ws, ta, pred, options, y, &iterations)) return false;
     if (t == nullptr) return true;
-    if (!TangentFromLastFactorisation(ws, t)) return false;
-    if (orientation != nullptr) *orientation = Orientation(ws, ta, *t, log_abs_det);
+    if (!TangentAfterCorrection(problem, ws, *y, ta, options, t)) return false;
+    if (orientation != nullptr) *orientation = Orientation(ws, *t, log_abs_det);
     return true;
   }
 };
@@ -520,6 +614,8 @@ bool ContinuationOptions::IsValid(std::string* why) const {
          CheckField(max_corrector_distance > 0.0, "max_corrector_distance", max_corrector_distance,
                     "be > 0", why) &&
          CheckField(max_step_growth > 1.0, "max_step_growth", max_step_growth, "be > 1", why) &&
+         CheckField(chord_contraction >= 0.0 && chord_contraction < 1.0, "chord_contraction",
+                    chord_contraction, "lie in [0, 1)", why) &&
          CheckField(stall_points >= 0, "stall_points", stall_points, "be >= 0", why) &&
          CheckField(event_tolerance > 0.0, "event_tolerance", event_tolerance, "be > 0", why) &&
          CheckField(fold_tangent_tolerance >= 0.0 && fold_tangent_tolerance < 1e-3,
@@ -534,7 +630,8 @@ std::string ContinuationSummary::BriefReport() const {
   return std::string("continuation: ") + TerminationName(termination) + ", " +
          std::to_string(points) + " points, " + std::to_string(rejected_steps) +
          " rejected steps, " + std::to_string(newton_iterations) + " Newton iterations, " +
-         std::to_string(evaluations) + " evaluations, " + std::to_string(adaptations) +
+         std::to_string(evaluations) + " evaluations, " +
+         std::to_string(factorisations) + " factorisations, " + std::to_string(adaptations) +
          " adaptations, " + FormatValue(seconds) + " s" + (message.empty() ? "" : ": " + message);
 }
 
@@ -600,6 +697,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     summary.message = message;
     summary.points = static_cast<int>(branch.points.size());
     summary.evaluations += ws.evaluations;
+    summary.factorisations += ws.factorisations;
     summary.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return branch;
@@ -629,7 +727,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     return finish(ContinuationTermination::kInitialPointFailed, "no tangent at the first point");
   }
   branch.points.push_back(MakePoint(problem, y, t, iterations));
-  branch.points.back().orientation = Orientation(ws, orientation, t);
+  branch.points.back().orientation = Orientation(ws, t);
   if (observer != nullptr && !observer->OnPoint(branch.points.back(), 0)) {
     return finish(ContinuationTermination::kMaxPoints, "stopped by the observer");
   }
@@ -646,8 +744,8 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     const Vector predictor = y + h * t;
     const bool corrected = Correct(problem, ws, t, predictor, options, &y_new, &iterations);
     summary.newton_iterations += iterations;
-    bool accepted = corrected && TangentFromLastFactorisation(ws, &t_new);
-    int orientation_new = accepted ? Orientation(ws, t, t_new) : 0;
+    bool accepted = corrected && TangentAfterCorrection(problem, ws, y_new, t, options, &t_new);
+    int orientation_new = accepted ? Orientation(ws, t_new) : 0;
     const double angle = accepted ? std::acos(std::clamp(t.dot(t_new), -1.0, 1.0)) : 0.0;
     if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
     // A resolved step moves the corrector about curvature h^2 / 2 off the predictor; a jump
@@ -689,7 +787,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       pred[ws.n] = bound;
       const Vector normal = Vector::Unit(ws.n + 1, ws.n);
       if (!Correct(problem, ws, normal, pred, options, &y_new, &iterations) ||
-          !TangentFromLastFactorisation(ws, &t_new)) {
+          !TangentAfterCorrection(problem, ws, y_new, normal, options, &t_new)) {
         // The branch does leave the window in this step; only the landing exactly on the
         // bound failed (it may be a fold there, or noise): the points so far stand.
         return finish(ContinuationTermination::kReachedBoundary,
@@ -697,7 +795,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
                       "bound lambda = " + FormatValue(bound));
       }
       if (t_new.dot(t) < 0.0) t_new = -t_new;
-      orientation_new = Orientation(ws, normal, t_new);
+      orientation_new = Orientation(ws, t_new);
       y_new[ws.n] = bound;  // exact, not to rounding
       summary.newton_iterations += iterations;
       h_used = s_bound;
@@ -715,11 +813,11 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       Vector yc, tc;
       int carried_iterations = 0;
       if (!Correct(problem, ws, tangent, guess, options, &yc, &carried_iterations) ||
-          !TangentFromLastFactorisation(ws, &tc)) {
+          !TangentAfterCorrection(problem, ws, yc, tangent, options, &tc)) {
         return false;
       }
       *p = MakePoint(problem, yc, tc, carried_iterations);
-      p->orientation = Orientation(ws, tangent, tc);
+      p->orientation = Orientation(ws, tc);
       return true;
     };
     const auto refinement_failed = [&](double lambda) {

@@ -173,6 +173,7 @@ void Accumulate(const ContinuationSummary& run, ContinuationSummary* total) {
   total->rejected_steps += run.rejected_steps;
   total->newton_iterations += run.newton_iterations;
   total->evaluations += run.evaluations;
+  total->factorisations += run.factorisations;
   total->adaptations += run.adaptations;
   total->seconds += run.seconds;
 }

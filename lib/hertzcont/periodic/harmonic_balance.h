@@ -75,6 +75,8 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   void SetHarmonics(int harmonics);
 
   int num_unknowns() const override { return n_ * (2 * harmonics_ + 1); }
+  /// An FFT pair and the force samples, against the O(H^2) Jacobian fill and O(H^3) LU.
+  bool CheapResidual() const override { return true; }
   bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
                 Vector* jacobian_lambda) const override;
 
