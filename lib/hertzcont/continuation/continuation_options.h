@@ -26,10 +26,10 @@ struct ContinuationOptions {
   double max_corrector_distance{0.3};
   double max_step_growth{2.0};
   /// For problems with a cheap residual (ContinuationProblem::CheapResidual), the corrector
-  /// keeps the factorisation it holds (the last point's, then its own) while each chord step
-  /// shrinks the correction by this factor or more; a slower one brings a fresh factorisation
-  /// (0: Newton's factorisation at every iteration). At 0.25 the benchmark curve takes 2.3
-  /// times fewer factorisations for the same points (docs/performance.md).
+  /// keeps the factorisation it holds (the last point's, then its own), with Broyden's
+  /// updates, while each quasi-Newton step shrinks the correction by this factor or more; a
+  /// slower one brings a fresh factorisation (0: Newton's factorisation at every iteration).
+  /// The benchmark curve then takes 85 factorisations instead of 155 (docs/performance.md).
   double chord_contraction{0.25};
   /// The run ends as stalled when the last stall_points points came after at least half as
   /// many rejected steps and together advanced less than initial_step in arclength (0:

@@ -88,9 +88,15 @@ struct Workspace {
   bool factored = false;
   Vector border, null_vector;
   double drift = 0.0;
+  // The quasi-Newton steps since the factorisation (columns 0..history-1) and their squared
+  // norms: Broyden's updates of its inverse, kept as the steps themselves.
+  Matrix steps;
+  Vector step_norms;
+  int history = 0;
 
   void Resize(int size) {
     factored = false;
+    history = 0;
     if (size == n) return;
     n = size;
     residual.resize(n);
@@ -101,6 +107,8 @@ struct Workspace {
     y_trial.resize(n + 1);
     bordered.resize(n + 1, n + 1);
     lu.dense = Eigen::PartialPivLU<Matrix>(n + 1);
+    steps.resize(n + 1, 16);
+    step_norms.resize(16);
   }
 };
 
@@ -161,6 +169,7 @@ bool Factorise(const ContinuationProblem& problem, Workspace& ws, const Vector& 
   ws.border = border;
   ws.null_vector.resize(0);
   ws.drift = 0.0;
+  ws.history = 0;
   return true;
 }
 
@@ -183,17 +192,45 @@ bool SolveBordered(Workspace& ws, const Vector& t, const Vector& rhs, Vector* x)
   return x->allFinite();
 }
 
+// Broyden's good update in Deuflhard's error-oriented form (QNERR): with the held
+// factorisation's correction v = -B0^-1 G(y_(k+1)) in ws.delta, each earlier step s_i folds
+// in as v += (s_i . v / |s_i|^2) s_(i+1), and the step is v / (1 - s_k . v / |s_k|^2). The
+// updates cost O(k n) and turn the chord's linear contraction superlinear. False when the
+// update breaks down (1 - alpha near zero).
+bool QuasiNewtonStep(Workspace& ws) {
+  const int m = ws.history;
+  for (int i = 0; i + 1 < m; ++i) {
+    ws.delta += (ws.steps.col(i).dot(ws.delta) / ws.step_norms[i]) * ws.steps.col(i + 1);
+  }
+  const double alpha = ws.steps.col(m - 1).dot(ws.delta) / ws.step_norms[m - 1];
+  if (!(std::abs(1.0 - alpha) > 1e-3)) return false;
+  ws.delta /= 1.0 - alpha;
+  return ws.delta.allFinite();
+}
+
+void RememberStep(Workspace& ws) {
+  if (ws.steps.cols() <= ws.history) {
+    ws.steps.conservativeResize(Eigen::NoChange, 2 * ws.steps.cols());
+    ws.step_norms.conservativeResize(ws.steps.cols());
+  }
+  const double norm = ws.delta.squaredNorm();
+  if (!(norm > 0.0)) return;
+  ws.steps.col(ws.history) = ws.delta;
+  ws.step_norms[ws.history] = norm;
+  ++ws.history;
+}
+
 // Newton on {F(y) = 0, t . (y - y_pred) = 0} from y = y_pred. For problems whose residual is
-// cheap next to a factorisation (ContinuationProblem::CheapResidual), chord steps keep the
-// factorisation held (the last point's, or this corrector's) while each step contracts by
-// options.chord_contraction or better; a slower one brings a fresh factorisation.
-// *iterations counts factorisations plus a quarter of the chord steps (the step controller's
-// measure of the corrector's work).
+// cheap next to a factorisation (ContinuationProblem::CheapResidual), quasi-Newton steps keep
+// the factorisation held (the last point's, or this corrector's), with Broyden's updates, while
+// each contracts by options.chord_contraction or better; a slower one brings a fresh
+// factorisation. *iterations counts factorisations plus a quarter of the quasi-Newton steps
+// (the step controller's measure of the corrector's work).
 bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
              const Vector& y_pred, const ContinuationOptions& options, Vector* y,
              int* iterations) {
-  // A chord step costs a residual and a back-substitution; four of them weigh about one
-  // Newton iteration for the step controller (two let it cut the benchmark curve's steps
+  // A quasi-Newton step costs a residual and a back-substitution; four of them weigh about
+  // one Newton iteration for the step controller (two let it cut the benchmark curve's steps
   // to 38 points from 28 and cost 40 % more time).
   constexpr int kChordsPerIteration = 4;
   const int n = ws.n;
@@ -202,6 +239,7 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
   NewtonMonitor monitor{options.newton_tolerance};
   bool refactor = !chord || !ws.factored;
   if (!refactor) ws.drift = INFINITY;  // held from another corrector: not at this path
+  ws.history = 0;  // and its updates were along another path
   int factorisations = 0, chords = 0;
   // The iteration budget is in Newton-iteration equivalents, chord steps at their weight.
   const auto work = [&] { return kChordsPerIteration * factorisations + chords; };
@@ -228,12 +266,13 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
       refactor = true;  // the held factorisation's null vector is nearly orthogonal to t
       continue;
     }
-    const double step = ws.delta.lpNorm<Eigen::Infinity>();
     if (!refactor) {
+      const bool updated = ws.history == 0 || QuasiNewtonStep(ws);
+      const double step = ws.delta.lpNorm<Eigen::Infinity>();
       const double theta = step / monitor.previous;
-      // Chord steps that do not contract may already have led away (the first one from a
-      // held factorisation cannot be judged): Newton starts afresh from the predictor.
-      if (!std::isfinite(step) || (monitor.iteration > 0 && theta >= 1.0)) {
+      // Steps that do not contract may already have led away (the first one from a held
+      // factorisation cannot be judged): Newton starts afresh from the predictor.
+      if (!updated || !std::isfinite(step) || (monitor.iteration > 0 && theta >= 1.0)) {
         *y = y_pred;
         monitor = NewtonMonitor{options.newton_tolerance};
         refactor = true;
@@ -243,6 +282,8 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
     } else {
       refactor = !chord;
     }
+    const double step = ws.delta.lpNorm<Eigen::Infinity>();
+    if (chord) RememberStep(ws);
     *y += ws.delta;
     // Newton's step from the factorisation's own point leaves the tangent accurate to its
     // size (below tolerance at convergence); chord steps move further from that point.
