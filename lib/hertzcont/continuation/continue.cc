@@ -51,9 +51,13 @@ struct BorderedSolver {
     sparse.compute(matrix);
     return sparse.info() == Eigen::Success;
   }
-  Vector solve(const Vector& rhs) const {
-    if (!use_sparse) return dense.solve(rhs);
-    return sparse.solve(rhs);
+  // Into *x (of the right size: the dense path then allocates nothing).
+  void solve(const Vector& rhs, Vector* x) const {
+    if (!use_sparse) {
+      x->noalias() = dense.solve(rhs);
+    } else {
+      *x = sparse.solve(rhs);
+    }
   }
   // Sign of the determinant (0 if singular) and log |det|.
   int Sign(double* log_abs) const {
@@ -78,7 +82,7 @@ struct BorderedSolver {
 // the Newton loop), and the provenance of the factorisation they hold.
 struct Workspace {
   int n = -1;
-  Vector residual, jacobian_lambda, rhs, delta, y_trial;
+  Vector residual, jacobian_lambda, rhs, unit, delta, y_trial;
   Matrix jacobian, bordered;
   BorderedSolver lu;
   int evaluations = 0, factorisations = 0;
@@ -87,6 +91,7 @@ struct Workspace {
   // vector of [F_u F_lambda] (unit, border . null_vector > 0), computed when first needed.
   bool factored = false;
   Vector border, null_vector;
+  bool null_known = false;
   double drift = 0.0;
   // The quasi-Newton steps since the factorisation (columns 0..history-1) and their squared
   // norms: Broyden's updates of its inverse, kept as the steps themselves.
@@ -103,6 +108,7 @@ struct Workspace {
     jacobian_lambda.resize(n);
     jacobian.resize(n, n);
     rhs.resize(n + 1);
+    unit.resize(n + 1);
     delta.resize(n + 1);
     y_trial.resize(n + 1);
     bordered.resize(n + 1, n + 1);
@@ -167,7 +173,7 @@ bool Factorise(const ContinuationProblem& problem, Workspace& ws, const Vector& 
   if (!ws.lu.compute(ws.bordered)) return false;
   ws.factored = true;
   ws.border = border;
-  ws.null_vector.resize(0);
+  ws.null_known = false;
   ws.drift = 0.0;
   ws.history = 0;
   return true;
@@ -178,13 +184,17 @@ bool Factorise(const ContinuationProblem& problem, Workspace& ws, const Vector& 
 // for any alpha, and alpha fixes t . x = rhs_n. (A chord step from the last point's
 // factorisation thus needs no refactorisation for the new tangent.)
 bool SolveBordered(Workspace& ws, const Vector& t, const Vector& rhs, Vector* x) {
-  x->noalias() = ws.lu.solve(rhs);
+  ws.lu.solve(rhs, x);
   if (t.size() == ws.border.size() && t == ws.border) return true;
-  if (ws.null_vector.size() == 0) {
-    ws.null_vector = ws.lu.solve(Vector::Unit(ws.n + 1, ws.n));
+  if (!ws.null_known) {
+    ws.unit.setZero();
+    ws.unit[ws.n] = 1.0;
+    ws.null_vector.resize(ws.n + 1);
+    ws.lu.solve(ws.unit, &ws.null_vector);
     const double norm = ws.null_vector.norm();
     if (!std::isfinite(norm) || norm == 0.0) return false;
     ws.null_vector /= norm;
+    ws.null_known = true;
   }
   const double along = t.dot(ws.null_vector);
   if (!(std::abs(along) > 1e-8)) return false;
@@ -307,11 +317,13 @@ bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
 bool NullVectorOfFactorisation(Workspace& ws, Vector* t) {
   ws.rhs.setZero();
   ws.rhs[ws.n] = 1.0;
-  *t = ws.lu.solve(ws.rhs);
+  t->resize(ws.n + 1);
+  ws.lu.solve(ws.rhs, t);
   const double norm = t->norm();
   if (!std::isfinite(norm) || norm == 0.0) return false;
   *t /= norm;
   ws.null_vector = *t;
+  ws.null_known = true;
   return true;
 }
 
@@ -688,7 +700,8 @@ bool SolveAtFixedLambda(const ContinuationProblem& problem, double lambda, Vecto
   for (int k = 0; k < 4 * options.max_newton_iterations; ++k) {
     if (!problem.Evaluate(*u, lambda, &residual, &jacobian, nullptr)) return false;
     lu.compute(jacobian);
-    delta.noalias() = lu.solve(-residual);
+    residual = -residual;
+    delta.noalias() = lu.solve(residual);
     *u += delta;
     if (iterations != nullptr) *iterations = k + 1;
     switch (monitor.Update(delta.lpNorm<Eigen::Infinity>())) {

@@ -52,7 +52,8 @@ void HertzContact::NaturalForce(const Vector& q, const Vector& v, Vector* f, Mat
 }
 
 void HertzContact::NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f,
-                                       Matrix* df_dq, Matrix* df_dv) const {
+                                       Matrix* df_dq, Matrix* df_dv,
+                                       ForceSampleScratch* /*scratch*/) const {
   const bool jacobians = df_dq != nullptr && df_dv != nullptr;
   const double damping = 2.0 * zeta_;
   for (int j = 0; j < q.cols(); ++j) {

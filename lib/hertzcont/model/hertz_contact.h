@@ -30,7 +30,7 @@ class HertzContact final : public Oscillator {
   void NaturalForce(const Vector& q, const Vector& v, Vector* f, Matrix* df_dq,
                     Matrix* df_dv) const override;
   void NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f, Matrix* df_dq,
-                           Matrix* df_dv) const override;
+                           Matrix* df_dv, ForceSampleScratch* scratch) const override;
   /// In contact: (1 + 2 eta/3)^{3/2} + 2 zeta eta'.
   bool PowerLaw(ContactState s, PowerLawForce* law) const override;
 

@@ -29,21 +29,22 @@ void Oscillator::NaturalForce(const Vector& q, const Vector& v, Vector* f, Matri
 }
 
 void Oscillator::NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f, Matrix* df_dq,
-                                     Matrix* df_dv) const {
+                                     Matrix* df_dv, ForceSampleScratch* scratch) const {
   const int n = static_cast<int>(q.rows());
   const bool jacobians = df_dq != nullptr && df_dv != nullptr;
-  Vector qj(n), vj(n), fj(n);
-  Matrix dq(n, n), dv(n, n);
+  ForceSampleScratch& s = *scratch;
+  s.q.resize(n);
+  s.v.resize(n);
   for (int j = 0; j < q.cols(); ++j) {
-    qj = q.col(j);
-    vj = v.col(j);
-    NaturalForce(qj, vj, &fj, jacobians ? &dq : nullptr, jacobians ? &dv : nullptr);
-    f->col(j) = fj;
+    s.q = q.col(j);
+    s.v = v.col(j);
+    NaturalForce(s.q, s.v, &s.f, jacobians ? &s.df_dq : nullptr, jacobians ? &s.df_dv : nullptr);
+    f->col(j) = s.f;
     if (!jacobians) continue;
     for (int d = 0; d < n; ++d) {
       for (int l = 0; l < n; ++l) {
-        (*df_dq)(d * n + l, j) = dq(d, l);
-        (*df_dv)(d * n + l, j) = dv(d, l);
+        (*df_dq)(d * n + l, j) = s.df_dq(d, l);
+        (*df_dv)(d * n + l, j) = s.df_dv(d, l);
       }
     }
   }

@@ -31,6 +31,13 @@ struct PowerLawForce {
   double damping{0.0};
 };
 
+/// One sample's buffers for Oscillator::NaturalForceSamples' default implementation: owned by
+/// the caller (harmonic balance keeps one per problem), so the Newton loop does not allocate.
+struct ForceSampleScratch {
+  Vector q, v, f;
+  Matrix df_dq, df_dv;
+};
+
 /// An N-degree-of-freedom oscillator M q'' + f(q, q', s) = g(tau) with optional unilateral
 /// contacts. Contact i is closed while its gap function gap_i(q) > 0 and open while < 0.
 class Oscillator {
@@ -62,9 +69,11 @@ class Oscillator {
   /// NaturalForce at N samples at once: q, v and f are n x N (one column per sample); the
   /// Jacobians, where non-null, n*n x N with df_d/dq_l in row d*n + l. Outputs must already
   /// have their sizes. Harmonic balance calls this at every evaluation; models override it
-  /// where a per-sample virtual call with small vectors would dominate.
+  /// where a per-sample virtual call with small vectors would dominate. The default keeps
+  /// one sample's vectors in *scratch (sized at the first call, so later calls allocate
+  /// nothing unless the model's own NaturalForce does).
   virtual void NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f, Matrix* df_dq,
-                                   Matrix* df_dv) const;
+                                   Matrix* df_dv, ForceSampleScratch* scratch) const;
   /// True, with *law filled, where a one-dof model's force in state s has the power-law form.
   virtual bool PowerLaw(ContactState /*s*/, PowerLawForce* /*law*/) const { return false; }
 };

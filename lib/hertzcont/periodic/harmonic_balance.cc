@@ -29,6 +29,7 @@ struct HarmonicBalance::Work {
   int n = 0, m = 0, samples = 0;
   Matrix q, dq_dphi, v, f, df_dq, df_dv;  // n x N (df_*: n*n x N, row d*n + l)
   Vector qj;  // one sample's positions (MinGap)
+  ForceSampleScratch force_scratch;
   // Tabulated spectra of one (d, l) block of df/dq (re, im) and df/dv (vre, vim), -2H..2H.
   std::vector<double> re, im, vre, vim;
 
@@ -135,7 +136,7 @@ void HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians)
   }
   w.v.noalias() = omega * w.dq_dphi;
   model_.NaturalForceSamples(w.q, w.v, &w.f, with_jacobians ? &w.df_dq : nullptr,
-                             with_jacobians ? &w.df_dv : nullptr);
+                             with_jacobians ? &w.df_dv : nullptr, &w.force_scratch);
 }
 
 double HarmonicBalance::ScaleAt(double lambda) const {
