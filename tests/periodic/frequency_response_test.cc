@@ -4,6 +4,7 @@
 
 #include "support/fitted_order.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -74,28 +75,42 @@ TEST(FrequencyResponse, FoldFrequenciesConvergeInH) {
   }
 }
 
-TEST(FrequencyResponse, DefaultAccuracyHoldsAtEveryPoint) {
-  // The default truncation tolerance must deliver every point's eta_min, eta_max and ft_rms
-  // to 1e-8 (the accuracy the benchmark asks for): each point is solved again at its omega
-  // with H = 128, converged to rounding there (table in docs/validation.md), and compared.
-  FrequencyResponseOptions options;
-  options.stability = false;
-  const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
-  const HertzContact model(0.005);
+// Every point of a default-accuracy curve against the same orbit solved again at its omega
+// with H = 128 (converged to rounding there, table in docs/validation.md): the largest
+// difference in eta_min, eta_max and ft_rms.
+double LargestPointError(const FrequencyResponse& r, double sigma, double zeta) {
+  const HertzContact model(zeta);
   HarmonicBalanceOptions fine;
   fine.harmonics = 128;
   fine.adaptive = false;
   fine.hill_harmonics = 0;
-  const HarmonicBalance reference(model, HertzContact::Load(0.013, 0.0), fine);
+  const HarmonicBalance reference(model, HertzContact::Load(sigma, 0.0), fine);
+  double largest = 0.0;
   for (const ResponsePoint& p : r.points) {
     Vector u = Vector::Zero(reference.num_unknowns());
     u.head(p.harmonics.size()) = p.harmonics;
-    ASSERT_TRUE(SolveAtFixedLambda(reference, p.omega, &u)) << p.omega;
+    if (!SolveAtFixedLambda(reference, p.omega, &u)) return INFINITY;
     const OrbitSummary s = reference.Summarize(u, p.omega);
-    EXPECT_NEAR(p.orbit.eta_min, s.eta_min, 1e-8) << p.omega;
-    EXPECT_NEAR(p.orbit.eta_max, s.eta_max, 1e-8) << p.omega;
-    EXPECT_NEAR(p.orbit.ft_rms, s.ft_rms, 1e-8) << p.omega;
+    largest = std::max({largest, std::abs(p.orbit.eta_min - s.eta_min),
+                        std::abs(p.orbit.eta_max - s.eta_max), std::abs(p.orbit.ft_rms - s.ft_rms)});
   }
+  return largest;
+}
+
+TEST(FrequencyResponse, DefaultAccuracyHoldsAtEveryPoint) {
+  // The default truncation tolerance (1e-9) must deliver every point's eta_min, eta_max and
+  // ft_rms to 1e-8, the accuracy the benchmark asks for; measured 1.3e-9 on the benchmark
+  // curve. A weaker forcing (sigma = 0.008) keeps the resonance at low H, where the
+  // truncation estimate is least reliable: with min_harmonics = 4 a point there was 9.1e-9
+  // off (estimate 8.7e-10); from H = 6 up, 1.9e-10. Both are held to twice the tolerance.
+  FrequencyResponseOptions options;
+  options.stability = false;
+  const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
+  EXPECT_LT(LargestPointError(r, 0.013, 0.005), 2e-9);
+  FrequencyResponseOptions weak = options;
+  weak.omega_min = 0.9;
+  weak.omega_max = 1.05;
+  EXPECT_LT(LargestPointError(HertzFrequencyResponse(0.008, 0.005, weak), 0.008, 0.005), 2e-9);
   // The folds' states too, against folds located at fixed H = 64 (converged: the same
   // digits to 1e-11 at H = 32).
   ASSERT_EQ(r.folds.size(), 2u);

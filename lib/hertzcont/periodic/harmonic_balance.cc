@@ -50,8 +50,7 @@ struct HarmonicBalance::Work {
 
 bool HarmonicBalanceOptions::IsValid(std::string* why) const {
   return CheckField(harmonics >= 1, "harmonics", harmonics, "be >= 1", why) &&
-         CheckField(min_harmonics >= 1 && min_harmonics <= harmonics, "min_harmonics",
-                    min_harmonics, "lie in [1, harmonics]", why) &&
+         CheckField(min_harmonics >= 1, "min_harmonics", min_harmonics, "be >= 1", why) &&
          CheckField(max_harmonics >= harmonics && max_harmonics <= 4096, "max_harmonics",
                     max_harmonics, "lie in [harmonics, 4096]", why) &&
          CheckField(samples_per_harmonic >= 3, "samples_per_harmonic", samples_per_harmonic,
@@ -59,8 +58,10 @@ bool HarmonicBalanceOptions::IsValid(std::string* why) const {
          CheckField(truncation_tolerance > 0.0 && truncation_tolerance < 1e-2,
                     "truncation_tolerance", truncation_tolerance, "lie in (0, 1e-2)", why) &&
          CheckField(hill_harmonics >= 0, "hill_harmonics", hill_harmonics, "be >= 0", why) &&
-         CheckField(subharmonic >= 1 && subharmonic <= 16 && subharmonic <= min_harmonics,
-                    "subharmonic", subharmonic, "lie in [1, min(16, min_harmonics)]", why);
+         CheckField(subharmonic >= 1 && subharmonic <= 16 &&
+                        subharmonic <= std::min(min_harmonics, harmonics),
+                    "subharmonic", subharmonic, "lie in [1, min(16, min_harmonics, harmonics)]",
+                    why);
 }
 
 HarmonicBalance::HarmonicBalance(const Oscillator& model, const HarmonicLoad& load,
@@ -571,7 +572,9 @@ bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/, AdaptPurpose pur
     const int fewer = static_cast<int>(std::floor(std::log(0.1 * tolerance / estimate) / std::log(rho)));
     target = harmonics_ + fewer;
   }
-  target = std::clamp(target, options_.min_harmonics, options_.max_harmonics);
+  // A start below min_harmonics (asked for explicitly) is the floor instead.
+  target = std::clamp(target, std::min(options_.min_harmonics, options_.harmonics),
+                      options_.max_harmonics);
   if (std::abs(target - harmonics_) < std::max(2, harmonics_ / 8)) return false;
   SetHarmonics(target);
   return true;

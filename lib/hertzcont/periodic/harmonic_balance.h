@@ -19,7 +19,12 @@ namespace hertzcont {
 
 struct HarmonicBalanceOptions {
   int harmonics{12};            ///< H at the start
-  int min_harmonics{4};         ///< adaptation never goes below
+  /// Adaptation never goes below (nor below `harmonics`, if that is smaller: a start asked
+  /// for explicitly is kept as the floor). The truncation estimate reads the decay from harmonic H/2
+  /// to H; at H = 4 that was too short a run: on sigma = 0.008, zeta = 0.005 a point with an
+  /// estimate of 8.7e-10 was 9.1e-9 off in eta_min (H = 128 reference). From H = 6 up the
+  /// errors stayed below the estimate there (max 1.9e-10 along that curve).
+  int min_harmonics{6};
   /// nor above: with contact loss the switched force converges only algebraically in H, and
   /// a dense Newton step costs O(H^3) (shooting is the method of record there).
   int max_harmonics{128};
@@ -31,7 +36,7 @@ struct HarmonicBalanceOptions {
   bool adaptive{true};
   /// Target of the truncation estimate: amplitude of the first omitted harmonic, predicted
   /// from the observed geometric decay of the last harmonics. At 1e-9 the benchmark curve's
-  /// eta_min, eta_max and ft_rms are within 1e-9 of their H = 128 values at every point and
+  /// eta_min, eta_max and ft_rms are within 1.3e-9 of their H = 128 values at every point and
   /// its folds within 1e-13 (tests/periodic/frequency_response_test.cc).
   double truncation_tolerance{1e-9};
   /// Harmonics of the Hill matrix for stability (0: no stability monitor). Capped at H.
