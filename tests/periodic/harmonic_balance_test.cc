@@ -1,4 +1,5 @@
 #include "hertzcont/periodic/harmonic_balance.h"
+#include "hertzcont/periodic/frequency_response.h"
 
 #include <gtest/gtest.h>
 
@@ -256,6 +257,39 @@ TEST(HarmonicBalance, HertzOrbitsMatchCvodeSteadyStates) {
   }
   EXPECT_GE(lower, 2);
   EXPECT_GE(upper, 2);
+}
+
+TEST(HarmonicBalance, ShiftInvertHillExponentsAreTheDenseSpectrums) {
+  // The default finds the exponents nearest zero by shift-invert Arnoldi; the whole spectrum
+  // of the companion matrix is the reference. At every point of the benchmark curve and of
+  // the paper's rig curve (contact loss between two grazing orbits, H up to 128) they must be
+  // the same exponents to rounding (measured: 1.3e-14 and 6.5e-14).
+  struct Case {
+    double sigma, zeta, omega_min, omega_max;
+  };
+  for (const Case c : {Case{0.013, 0.005, 0.85, 1.1},
+                       Case{0.0254558441227157, 0.0086333360033677, 0.9, 1.0}}) {
+    const HertzContact model(c.zeta);
+    FrequencyResponseOptions options;
+    options.omega_min = c.omega_min;
+    options.omega_max = c.omega_max;
+    const FrequencyResponse r = HertzFrequencyResponse(c.sigma, c.zeta, options);
+    ASSERT_TRUE(r.ok()) << r.BriefReport();
+    for (const ResponsePoint& p : r.points) {
+      HarmonicBalanceOptions dense;
+      dense.harmonics = (static_cast<int>(p.harmonics.size()) - 1) / 2;
+      dense.adaptive = false;
+      dense.hill_method = HillMethod::kDense;
+      const HarmonicBalance hb(model, HertzContact::Load(c.sigma, 0.0), dense);
+      const auto reference = hb.FloquetExponents(p.harmonics, p.omega);
+      ASSERT_EQ(reference.size(), p.exponents.size()) << p.omega;
+      for (const auto& mu : reference) {
+        double nearest = INFINITY;
+        for (const auto& nu : p.exponents) nearest = std::min(nearest, std::abs(mu - nu));
+        EXPECT_LT(nearest, 1e-11) << "sigma = " << c.sigma << ", omega = " << p.omega;
+      }
+    }
+  }
 }
 
 TEST(HarmonicBalance, HillExponentsMatchCvodeFloquetMultipliers) {

@@ -395,6 +395,14 @@ TEST(Shooting, TracesAStronglyImpactingResonanceDownToItsJumpDownFold) {
   EXPECT_NEAR(down.folds[1].omega, r.folds[1].omega, 1e-9);
 }
 
+std::vector<const ResponseEvent*> Doublings(const FrequencyResponse& r) {
+  std::vector<const ResponseEvent*> out;
+  for (const ResponseEvent& e : r.events) {
+    if (e.type == "period-doubling") out.push_back(&e);
+  }
+  return out;
+}
+
 TEST(Shooting, DefaultStepsDoNotJumpOverTheSubharmonicTongue) {
   // On [1.9, 2.1] with default steps the run used to go from 1.957 to 2.034 in one step,
   // across both doublings of the 0.055-wide tongue, and report none. The monitor guard
@@ -405,13 +413,26 @@ TEST(Shooting, DefaultStepsDoNotJumpOverTheSubharmonicTongue) {
   options.omega_max = 2.1;
   const FrequencyResponse r = HertzFrequencyResponse(0.6, 0.01, options);
   ASSERT_TRUE(r.ok()) << r.BriefReport();
-  std::vector<double> doublings;
-  for (const ResponseEvent& e : r.events) {
-    if (e.type == "period-doubling") doublings.push_back(e.omega);
-  }
+  const auto doublings = Doublings(r);
   ASSERT_EQ(doublings.size(), 2u);
-  EXPECT_NEAR(doublings[0], 1.968733484, 1e-8);  // as on the finely stepped curve below
-  EXPECT_NEAR(doublings[1], 2.023187559, 1e-8);
+  EXPECT_NEAR(doublings[0]->omega, 1.968733484, 1e-8);  // as on the finely stepped curve below
+  EXPECT_NEAR(doublings[1]->omega, 2.023187559, 1e-8);
+  // Harmonic balance, with default steps too: its stability monitor (the largest real part)
+  // stays at -zeta while the multiplier pair closes on -1, and 5 steps went across the
+  // tongue unseen; its prod (1 + multiplier) monitor heads for zero there, as det(M + I)
+  // does. Both methods must put the doublings at the same place (measured: 1.5e-10 apart),
+  // with the orbit unstable exactly between them.
+  FrequencyResponseOptions hb_options = options;
+  hb_options.method = PeriodicMethod::kHarmonicBalance;
+  const FrequencyResponse hb = HertzFrequencyResponse(0.6, 0.01, hb_options);
+  ASSERT_TRUE(hb.ok()) << hb.BriefReport();
+  const auto hb_doublings = Doublings(hb);
+  ASSERT_EQ(hb_doublings.size(), 2u) << hb.BriefReport();
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(hb_doublings[i]->omega, doublings[i]->omega, 2e-9);
+  for (const ResponsePoint& p : hb.points) {
+    EXPECT_EQ(p.stable, p.omega < hb_doublings[0]->omega || p.omega > hb_doublings[1]->omega)
+        << p.omega;
+  }
   options.continuation.guard_monitors = false;
   const FrequencyResponse unguided = HertzFrequencyResponse(0.6, 0.01, options);
   EXPECT_TRUE(std::none_of(unguided.events.begin(), unguided.events.end(),
@@ -475,14 +496,6 @@ FrequencyResponse DoubledBranch(const ResponseEvent& doubling, double omega_min)
   options.omega_max = 2.2;
   options.continuation.max_step = 0.02;
   return HertzPeriodDoubledBranch(0.6, 0.01, doubling, options);
-}
-
-std::vector<const ResponseEvent*> Doublings(const FrequencyResponse& r) {
-  std::vector<const ResponseEvent*> out;
-  for (const ResponseEvent& e : r.events) {
-    if (e.type == "period-doubling") out.push_back(&e);
-  }
-  return out;
 }
 
 TEST(PeriodDoubling, ShootingAndHillsMethodLocateTheSameTongue) {

@@ -242,7 +242,7 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
   const Branch branch = Continue(problem, problem.LinearGuess(q_static, omega_start),
                                  omega_start, continuation, observer);
   response.summary = branch.summary;
-  const int stability_monitor = problem.num_monitors() - 1;
+  const int stability_monitor = problem.num_monitors() - 2;  // the last is period doubling's
   const bool has_stability = hb_options.hill_harmonics > 0;
   const auto summarize = [&](const BranchPoint& p) {
     problem.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2);

@@ -358,6 +358,78 @@ void SeriesJet(const double* c, int harmonics, double phi, double jet[3]) {
 
 }  // namespace
 
+namespace {
+
+// The `count` eigenvalues mu of the quadratic problem (D0 + mu D1 + mu^2 D2) z = 0 nearest a
+// real shift sigma, by Arnoldi on the shift-inverted companion operator: with
+// P = D0 + sigma D1 + sigma^2 D2, (C - sigma)^-1 [x; y] = [a; x + sigma a],
+// a = -P^-1 (D2 y + (D1 + sigma D2) x), whose eigenvalues are 1 / (mu - sigma). The Floquet
+// exponents of Hill's method lie nearest zero (|Im| <= omega/2, Re ~ -zeta) and the
+// truncation's copies and artefacts at distance omega and more, so a short Krylov space
+// resolves them: ~0.2 ms against ~4 ms for the companion's whole spectrum at 24 harmonics.
+// sigma = omega/10 keeps P regular at a fold (an exponent at zero). False when a wanted
+// value has not converged (Ritz residual) or P is singular: the caller solves densely.
+bool NearestHillExponents(const Matrix& d0, const Matrix& d1, const Matrix& d2, double omega,
+                          int count, std::vector<std::complex<double>>* nearest) {
+  const int s = static_cast<int>(d0.rows());
+  const int dim = 2 * s;
+  const int krylov = std::min(dim, std::max(30, 4 * count));
+  if (krylov < count + 2 || krylov == dim) return false;  // small: the dense path is as cheap
+  const double sigma = 0.1 * omega;
+  const Matrix p = d0 + sigma * d1 + sigma * sigma * d2;
+  const Eigen::PartialPivLU<Matrix> lu(p);
+  if (!(lu.matrixLU().diagonal().cwiseAbs().minCoeff() > 0.0)) return false;
+  const Matrix d1_shifted = d1 + sigma * d2;
+  Matrix v(dim, krylov + 1);
+  Matrix h = Matrix::Zero(krylov + 1, krylov);
+  // A fixed start: the same orbit gives the same exponents on every run.
+  for (int i = 0; i < dim; ++i) v(i, 0) = 1.0 + 0.5 * std::sin(1.7 * i + 0.3);
+  v.col(0).normalize();
+  Vector w(dim), a(s), coefficients(krylov);
+  int m = krylov;
+  for (int j = 0; j < krylov; ++j) {
+    const auto x = v.col(j).head(s), y = v.col(j).tail(s);
+    a.noalias() = -lu.solve(d2 * y + d1_shifted * x);
+    w.head(s) = a;
+    w.tail(s) = x + sigma * a;
+    // Classical Gram-Schmidt, twice: orthogonal to rounding.
+    for (int pass = 0; pass < 2; ++pass) {
+      coefficients.head(j + 1).noalias() = v.leftCols(j + 1).transpose() * w;
+      w.noalias() -= v.leftCols(j + 1) * coefficients.head(j + 1);
+      h.col(j).head(j + 1) += coefficients.head(j + 1);
+    }
+    h(j + 1, j) = w.norm();
+    if (!std::isfinite(h(j + 1, j))) return false;
+    if (h(j + 1, j) <= 1e-14 * h.col(j).head(j + 1).norm()) {  // an invariant subspace
+      m = j + 1;
+      break;
+    }
+    v.col(j + 1) = w / h(j + 1, j);
+  }
+  const Eigen::EigenSolver<Matrix> eigen(h.topLeftCorner(m, m), true);
+  if (eigen.info() != Eigen::Success) return false;
+  std::vector<std::pair<std::complex<double>, int>> ritz;
+  for (int i = 0; i < m; ++i) ritz.emplace_back(eigen.eigenvalues()[i], i);
+  std::sort(ritz.begin(), ritz.end(),
+            [](const auto& x, const auto& y) { return std::abs(x.first) > std::abs(y.first); });
+  if (static_cast<int>(ritz.size()) < count) return false;
+  nearest->clear();
+  const double beta = m < krylov ? 0.0 : h(m, m - 1);
+  for (int k = 0; k < count; ++k) {
+    const auto [theta, index] = ritz[static_cast<size_t>(k)];
+    const Eigen::VectorXcd y = eigen.eigenvectors().col(index).normalized();
+    // |A x - theta x| = beta |y_m| for the Ritz pair; mu = sigma + 1/theta moves by about
+    // that over |theta|^2.
+    const double residual = beta * std::abs(y[m - 1]);
+    const std::complex<double> mu = sigma + 1.0 / theta;
+    if (!(residual <= 1e-12 * std::norm(theta) * std::max(1.0, std::abs(mu)))) return false;
+    nearest->push_back(mu);
+  }
+  return true;
+}
+
+}  // namespace
+
 double HarmonicBalance::SeriesValue(const Vector& u, int dof, double phi, int derivative) const {
   const int m = 2 * harmonics_ + 1;
   const double* c = u.data() + dof * m;
@@ -404,11 +476,12 @@ double HarmonicBalance::Refine(const Vector& u, int dof, double phi, int directi
 }
 
 int HarmonicBalance::num_monitors() const {
-  return (model_.num_contacts() > 0 ? 1 : 0) + (options_.hill_harmonics > 0 ? 1 : 0);
+  return (model_.num_contacts() > 0 ? 1 : 0) + (options_.hill_harmonics > 0 ? 2 : 0);
 }
 
 MonitorKind HarmonicBalance::monitor_kind(int i) const {
-  return (model_.num_contacts() > 0 && i == 0) ? MonitorKind::kGrazing : MonitorKind::kStability;
+  if (model_.num_contacts() > 0 && i == 0) return MonitorKind::kGrazing;
+  return i == num_monitors() - 1 ? MonitorKind::kPeriodDoubling : MonitorKind::kStability;
 }
 
 void HarmonicBalance::Monitors(const Vector& u, double lambda, Vector* values) const {
@@ -418,6 +491,15 @@ void HarmonicBalance::Monitors(const Vector& u, double lambda, Vector* values) c
   if (options_.hill_harmonics > 0) {
     const auto exponents = FloquetExponents(u, lambda);
     (*values)[next++] = exponents.empty() ? NAN : exponents.front().real();
+    // prod (1 + rho_i) over the multipliers rho = exp(mu T): it changes sign where a real
+    // multiplier passes -1 and heads for zero as a complex pair closes on -1 (|1 + rho|^2),
+    // so the step guard slows down before a period doubling. The largest real part stays at
+    // -zeta all along that approach (the pair keeps its modulus): a narrow 1:2 tongue had
+    // been stepped over.
+    const double period = 2.0 * std::numbers::pi * options_.subharmonic / OmegaAt(lambda);
+    std::complex<double> product = 1.0;
+    for (const auto& mu : exponents) product *= 1.0 + std::exp(mu * period);
+    (*values)[next++] = exponents.empty() ? NAN : product.real();
   }
 }
 
@@ -615,6 +697,18 @@ Vector HarmonicBalance::LinearGuess(const Vector& q_static, double lambda) const
 
 std::vector<std::complex<double>> HarmonicBalance::FloquetExponents(const Vector& u,
                                                                      double lambda) const {
+  std::vector<double> key(u.data(), u.data() + u.size());
+  key.push_back(lambda);
+  if (const auto found = exponents_.find(key); found != exponents_.end()) return found->second;
+  std::vector<std::complex<double>> exponents = HillExponents(u, lambda);
+  constexpr size_t kMaxKept = 2048;
+  if (exponents_.size() >= kMaxKept) exponents_.clear();
+  exponents_.emplace(std::move(key), exponents);
+  return exponents;
+}
+
+std::vector<std::complex<double>> HarmonicBalance::HillExponents(const Vector& u,
+                                                                 double lambda) const {
   const double omega = OmegaAt(lambda) / options_.subharmonic;  // the series' base frequency
   Matrix jacobian, velocity_jacobian;
   if (!EvaluateParts(u, OmegaAt(lambda), ScaleAt(lambda), nullptr, &jacobian, nullptr, nullptr,
@@ -639,6 +733,43 @@ std::vector<std::complex<double>> HarmonicBalance::FloquetExponents(const Vector
       }
     }
   }
+  const int wanted = 2 * n_;
+  // Exponents that differ by a multiple of i omega are one multiplier. Near a period doubling
+  // a negative multiplier shows as the pair re +- i omega/2, both of the smallest |Im|: keep one.
+  const auto same_multiplier = [&](std::complex<double> a, std::complex<double> b) {
+    const double turns = (a.imag() - b.imag()) / omega;
+    return std::abs(a.real() - b.real()) <= 1e-6 * (1.0 + std::abs(a.real())) &&
+           std::abs(turns - std::round(turns)) < 1e-6 && std::round(turns) != 0.0;
+  };
+  const auto select = [&](std::vector<std::complex<double>> all) {
+    std::sort(all.begin(), all.end(), [](const auto& x, const auto& y) {
+      return std::abs(x.imag()) < std::abs(y.imag());
+    });
+    std::vector<std::complex<double>> chosen;
+    for (const auto& candidate : all) {
+      if (static_cast<int>(chosen.size()) == wanted) break;
+      if (std::none_of(chosen.begin(), chosen.end(),
+                       [&](const auto& c) { return same_multiplier(candidate, c); })) {
+        chosen.push_back(candidate);
+      }
+    }
+    std::sort(chosen.begin(), chosen.end(),
+              [](const auto& x, const auto& y) { return x.real() > y.real(); });
+    return chosen;
+  };
+  if (options_.hill_method == HillMethod::kShiftInvert) {
+    std::vector<std::complex<double>> nearest;
+    if (NearestHillExponents(d0, d1, d2, omega, 2 * wanted, &nearest)) {
+      std::vector<std::complex<double>> chosen = select(nearest);
+      // The representatives (|Im| <= omega/2) of every multiplier must be among them.
+      const bool complete =
+          static_cast<int>(chosen.size()) == wanted &&
+          std::all_of(chosen.begin(), chosen.end(), [&](const auto& mu) {
+            return std::abs(mu.imag()) <= 0.5 * omega * (1.0 + 1e-6);
+          });
+      if (complete) return chosen;
+    }
+  }
   const Eigen::PartialPivLU<Matrix> d2_lu(d2);
   Matrix companion = Matrix::Zero(2 * size, 2 * size);
   companion.topRightCorner(size, size).setIdentity();
@@ -646,29 +777,8 @@ std::vector<std::complex<double>> HarmonicBalance::FloquetExponents(const Vector
   companion.bottomRightCorner(size, size) = -d2_lu.solve(d1);
   const Eigen::EigenSolver<Matrix> eigen(companion, false);
   if (eigen.info() != Eigen::Success) return {};
-  std::vector<std::complex<double>> all(eigen.eigenvalues().data(),
-                                        eigen.eigenvalues().data() + 2 * size);
-  std::sort(all.begin(), all.end(), [](const auto& x, const auto& y) {
-    return std::abs(x.imag()) < std::abs(y.imag());
-  });
-  // Exponents that differ by a multiple of i omega are one multiplier. Near a period doubling
-  // a negative multiplier shows as the pair re +- i omega/2, both of the smallest |Im|: keep one.
-  std::vector<std::complex<double>> chosen;
-  const auto same_multiplier = [&](std::complex<double> a, std::complex<double> b) {
-    const double turns = (a.imag() - b.imag()) / omega;
-    return std::abs(a.real() - b.real()) <= 1e-6 * (1.0 + std::abs(a.real())) &&
-           std::abs(turns - std::round(turns)) < 1e-6 && std::round(turns) != 0.0;
-  };
-  for (const auto& candidate : all) {
-    if (static_cast<int>(chosen.size()) == 2 * n_) break;
-    if (std::none_of(chosen.begin(), chosen.end(),
-                     [&](const auto& c) { return same_multiplier(candidate, c); })) {
-      chosen.push_back(candidate);
-    }
-  }
-  std::sort(chosen.begin(), chosen.end(),
-            [](const auto& x, const auto& y) { return x.real() > y.real(); });
-  return chosen;
+  return select(std::vector<std::complex<double>>(eigen.eigenvalues().data(),
+                                                  eigen.eigenvalues().data() + 2 * size));
 }
 
 }  // namespace hertzcont

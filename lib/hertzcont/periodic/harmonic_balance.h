@@ -17,6 +17,8 @@
 
 namespace hertzcont {
 
+enum class HillMethod { kShiftInvert, kDense };
+
 struct HarmonicBalanceOptions {
   int harmonics{12};            ///< H at the start
   /// Adaptation never goes below (nor below `harmonics`, if that is smaller: a start asked
@@ -41,6 +43,10 @@ struct HarmonicBalanceOptions {
   double truncation_tolerance{1e-9};
   /// Harmonics of the Hill matrix for stability (0: no stability monitor). Capped at H.
   int hill_harmonics{24};
+  /// How the Hill matrix's exponents are found: the few nearest zero by shift-invert Arnoldi
+  /// (falling back to the whole spectrum when they do not converge), or the whole spectrum
+  /// of its companion linearisation (O((4 hill_harmonics)^3): ~4 ms per orbit at 24).
+  HillMethod hill_method{HillMethod::kShiftInvert};
   /// The series is in harmonics of omega / subharmonic (2: the period-doubled orbits of a
   /// 1:2 subharmonic resonance); the forcing sits at harmonic `subharmonic`. H, min_harmonics
   /// and hill_harmonics count harmonics of that base frequency.
@@ -94,8 +100,9 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   bool AdaptOrbit(const Vector& u, AdaptPurpose purpose) override { return Adapt(u, 0.0, purpose); }
   Vector RemapOrbit(const Vector& v) const override { return Remap(v); }
 
-  /// Monitors: 0 the smallest gap over the orbit (contacts only), then the largest real part
-  /// of the Floquet exponents (when hill_harmonics > 0).
+  /// Monitors: 0 the smallest gap over the orbit (contacts only), then (when hill_harmonics
+  /// > 0) the largest real part of the Floquet exponents and prod (1 + multiplier), which
+  /// changes sign at a period doubling.
   int num_monitors() const override;
   MonitorKind monitor_kind(int i) const override;
   void Monitors(const Vector& u, double lambda, Vector* values) const override;
@@ -128,6 +135,8 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   // Fills the q samples only.
   void SamplePositions(const Vector& u) const;
   double Refine(const Vector& u, int dof, double phi, int direction) const;
+  // FloquetExponents without the cache.
+  std::vector<std::complex<double>> HillExponents(const Vector& u, double lambda) const;
   // velocity_jacobian (with jacobian_u): T(df/dv) alone, without the derivative operator,
   // which Hill's method needs.
   bool EvaluateParts(const Vector& u, double omega, double scale, Vector* residual,
@@ -147,6 +156,9 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   int harmonics_ = 0;
   int samples_ = 0;
   std::map<int, std::unique_ptr<RealFft>> ffts_;  // one per N used; planned outside Evaluate
+  // Exponents by exact (u, lambda): a point's monitors and its reported multipliers would
+  // otherwise solve the same Hill problem twice.
+  mutable std::map<std::vector<double>, std::vector<std::complex<double>>> exponents_;
   std::unique_ptr<Work> work_;
 };
 
