@@ -59,6 +59,22 @@ void BM_FrfCurve(benchmark::State& state) {
 }
 BENCHMARK(BM_FrfCurve)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Unit(benchmark::kMillisecond);
 
+// The same curve with Newton's factorisation at every corrector iteration (no quasi-Newton
+// steps): the corrector's own baseline, in the same run.
+void BM_FrfCurveNewtonCorrector(benchmark::State& state) {
+  FrequencyResponseOptions options = CurveOptions(1e-9, false);
+  options.continuation.chord_contraction = 0.0;
+  const FrequencyResponse check = HertzFrequencyResponse(kSigma, kZeta, options);
+  RequireAccurateFolds(check, 1e-9, state);
+  for (auto _ : state) {
+    FrequencyResponse r = HertzFrequencyResponse(kSigma, kZeta, options);
+    benchmark::DoNotOptimize(r.folds.data());
+  }
+  state.counters["evaluations"] = check.summary.evaluations;
+  state.counters["factorisations"] = check.summary.factorisations;
+}
+BENCHMARK(BM_FrfCurveNewtonCorrector)->Unit(benchmark::kMillisecond);
+
 void BM_FrfCurveWithStability(benchmark::State& state) {
   const FrequencyResponseOptions options = CurveOptions(1e-11, true);
   for (auto _ : state) {
@@ -67,6 +83,18 @@ void BM_FrfCurveWithStability(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FrfCurveWithStability)->Unit(benchmark::kMillisecond);
+
+// Hill's method at every point by the companion matrix's whole spectrum: the baseline of the
+// shift-invert path above, in the same run.
+void BM_FrfCurveWithDenseStability(benchmark::State& state) {
+  FrequencyResponseOptions options = CurveOptions(1e-11, true);
+  options.harmonic_balance.hill_method = HillMethod::kDense;
+  for (auto _ : state) {
+    FrequencyResponse r = HertzFrequencyResponse(kSigma, kZeta, options);
+    benchmark::DoNotOptimize(r.points.data());
+  }
+}
+BENCHMARK(BM_FrfCurveWithDenseStability)->Unit(benchmark::kMillisecond);
 
 // The whole `hertzcont jumps` process: start-up, FFTW planning, option parsing included.
 void BM_JumpsProcess(benchmark::State& state) {
