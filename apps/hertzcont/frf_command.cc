@@ -414,7 +414,7 @@ class JumpsCommand final : public ResponseCommandBase {
       below.stop_after_two_folds = false;
       below.continuation.stop_after_folds = 1;
       const FrequencyResponse low = HertzFrequencyResponse(sigma, zeta, below, &progress);
-      if (!low.ok()) throw NotConverged(low.summary.BriefReport());
+      if (!low.ok()) throw RunFailed(low, method_ == "shooting");
       note = "the resonant branch still bounces at omega = " + Num(r.points.back().omega, 6) +
              " (eta_min = " + Num(r.points.back().orbit.eta_min, 6) + ") on leaving [" +
              Num(options.omega_min, 3) + ", " + Num(options.omega_max, 3) +
