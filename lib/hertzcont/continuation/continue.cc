@@ -86,9 +86,10 @@ struct Workspace {
   Matrix jacobian, bordered;
   BorderedSolver lu;
   int evaluations = 0, factorisations = 0;
-  // The factorisation is of [F_u F_lambda; border^T] at some earlier iterate; `drift` is how
-  // far the iterates have moved since (sum of the steps' inf-norms). null_vector: its null
-  // vector of [F_u F_lambda] (unit, border . null_vector > 0), computed when first needed.
+  // The factorisation is of [F_u F_lambda; border^T] at some earlier iterate. `drift`: how
+  // far chord steps have moved the iterate beyond Newton's step from that point (sum of the
+  // steps' inf-norms; infinite when it was made in another corrector). null_vector: the null
+  // vector of its [F_u F_lambda] (unit, border . null_vector > 0), computed when first needed.
   bool factored = false;
   Vector border, null_vector;
   bool null_known = false;
@@ -276,9 +277,9 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
       refactor = true;  // the held factorisation's null vector is nearly orthogonal to t
       continue;
     }
+    const bool updated = refactor || ws.history == 0 || QuasiNewtonStep(ws);
+    const double step = ws.delta.lpNorm<Eigen::Infinity>();
     if (!refactor) {
-      const bool updated = ws.history == 0 || QuasiNewtonStep(ws);
-      const double step = ws.delta.lpNorm<Eigen::Infinity>();
       const double theta = step / monitor.previous;
       // Steps that do not contract may already have led away (the first one from a held
       // factorisation cannot be judged): Newton starts afresh from the predictor.
@@ -292,7 +293,6 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
     } else {
       refactor = !chord;
     }
-    const double step = ws.delta.lpNorm<Eigen::Infinity>();
     if (chord) RememberStep(ws);
     *y += ws.delta;
     // Newton's step from the factorisation's own point leaves the tangent accurate to its
@@ -307,10 +307,6 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
   }
   return false;
 }
-
-// Unit tangent at y, oriented so that t . orientation > 0.
-bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
-             const Vector& orientation, Vector* t);
 
 // The null vector of the held factorisation's [F_u F_lambda], oriented along its border, at the
 // cost of one back-substitution.
@@ -339,6 +335,7 @@ bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, c
   return NullVectorOfFactorisation(ws, t);
 }
 
+// Unit tangent at y, oriented so that t . orientation > 0.
 bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
              const Vector& orientation, Vector* t) {
   return Factorise(problem, ws, y, orientation) && NullVectorOfFactorisation(ws, t);

@@ -356,10 +356,6 @@ void SeriesJet(const double* c, int harmonics, double phi, double jet[3]) {
   jet[2] = d2;
 }
 
-}  // namespace
-
-namespace {
-
 // The `count` eigenvalues mu of the quadratic problem (D0 + mu D1 + mu^2 D2) z = 0 nearest a
 // real shift sigma, by Arnoldi on the shift-inverted companion operator: with
 // P = D0 + sigma D1 + sigma^2 D2, (C - sigma)^-1 [x; y] = [a; x + sigma a],

@@ -157,7 +157,8 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   int samples_ = 0;
   std::map<int, std::unique_ptr<RealFft>> ffts_;  // one per N used; planned outside Evaluate
   // Exponents by exact (u, lambda): a point's monitors and its reported multipliers would
-  // otherwise solve the same Hill problem twice.
+  // otherwise solve the same Hill problem twice. (The model must not change under it: the
+  // solvers that change a model's damping run without stability.)
   mutable std::map<std::vector<double>, std::vector<std::complex<double>>> exponents_;
   std::unique_ptr<Work> work_;
 };
