@@ -420,7 +420,7 @@ TEST(Shooting, DefaultStepsDoNotJumpOverTheSubharmonicTongue) {
   // Harmonic balance, with default steps too: its stability monitor (the largest real part)
   // stays at -zeta while the multiplier pair closes on -1, and 5 steps went across the
   // tongue unseen; its prod (1 + multiplier) monitor heads for zero there, as det(M + I)
-  // does. Both methods must put the doublings at the same place (measured: 1.5e-10 apart),
+  // does. Both methods must put the doublings at the same place (measured: 2e-13 apart),
   // with the orbit unstable exactly between them.
   FrequencyResponseOptions hb_options = options;
   hb_options.method = PeriodicMethod::kHarmonicBalance;
