@@ -290,6 +290,40 @@ TEST(HarmonicBalance, ShiftInvertHillExponentsAreTheDenseSpectrums) {
       }
     }
   }
+  // Two degrees of freedom, a non-identity mass matrix and coupled damping: four exponents,
+  // the shift-inverted operator through M.
+  const TwoMassChain chain;
+  const HarmonicLoad load{Vector::Zero(2), (Vector(2) << 0.05, 0.0).finished(), 0.0};
+  HarmonicBalanceOptions options;
+  options.hill_harmonics = 12;
+  HarmonicBalance hb(chain, load, options);
+  HarmonicBalanceOptions dense_options = options;
+  dense_options.hill_method = HillMethod::kDense;
+  HarmonicBalance dense(chain, load, dense_options);
+  ContinuationOptions continuation;
+  continuation.lambda_min = 0.3;
+  continuation.lambda_max = 1.6;
+  continuation.locate_events = false;
+  const Branch branch =
+      Continue(hb, hb.LinearGuess(Vector::Zero(2), 0.3), 0.3, continuation);
+  ASSERT_TRUE(branch.summary.ok()) << branch.summary.BriefReport();
+  for (const BranchPoint& p : branch.points) {
+    const int harmonics = (static_cast<int>(p.u.size()) / 2 - 1) / 2;
+    hb.SetHarmonics(harmonics);
+    dense.SetHarmonics(harmonics);
+    const auto fast = hb.FloquetExponents(p.u, p.lambda);
+    const auto reference = dense.FloquetExponents(p.u, p.lambda);
+    ASSERT_EQ(fast.size(), 4u);
+    ASSERT_EQ(reference.size(), 4u);
+    for (const auto& mu : reference) {
+      double nearest = INFINITY;
+      for (const auto& nu : fast) nearest = std::min(nearest, std::abs(mu - nu));
+      EXPECT_LT(nearest, 1e-11) << "two masses, omega = " << p.lambda;
+    }
+  }
+  // Arnoldi did the work wherever it was tried (with four Krylov vectors per wanted value
+  // instead of six it fell back at 41 of these points).
+  EXPECT_EQ(hb.hill_fallbacks(), 0);
 }
 
 TEST(HarmonicBalance, HillExponentsMatchCvodeFloquetMultipliers) {

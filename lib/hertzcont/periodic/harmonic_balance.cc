@@ -366,11 +366,16 @@ void SeriesJet(const double* c, int harmonics, double phi, double jet[3]) {
 // sigma = omega/10 keeps P regular at a fold (an exponent at zero). False when a wanted
 // value has not converged (Ritz residual) or P is singular: the caller solves densely.
 bool NearestHillExponents(const Matrix& d0, const Matrix& d1, const Matrix& d2, double omega,
-                          int count, std::vector<std::complex<double>>* nearest) {
+                          int count, std::vector<std::complex<double>>* nearest,
+                          bool* attempted) {
   const int s = static_cast<int>(d0.rows());
   const int dim = 2 * s;
-  const int krylov = std::min(dim, std::max(30, 4 * count));
+  *attempted = false;
+  // Six vectors per wanted value: with two degrees of freedom (eight wanted) four per value
+  // left the farthest ones short of the residual test at every other point.
+  const int krylov = std::min(dim, std::max(30, 6 * count));
   if (krylov < count + 2 || krylov == dim) return false;  // small: the dense path is as cheap
+  *attempted = true;
   const double sigma = 0.1 * omega;
   const Matrix p = d0 + sigma * d1 + sigma * sigma * d2;
   const Eigen::PartialPivLU<Matrix> lu(p);
@@ -755,7 +760,8 @@ std::vector<std::complex<double>> HarmonicBalance::HillExponents(const Vector& u
   };
   if (options_.hill_method == HillMethod::kShiftInvert) {
     std::vector<std::complex<double>> nearest;
-    if (NearestHillExponents(d0, d1, d2, omega, 2 * wanted, &nearest)) {
+    bool attempted = false;
+    if (NearestHillExponents(d0, d1, d2, omega, 2 * wanted, &nearest, &attempted)) {
       std::vector<std::complex<double>> chosen = select(nearest);
       // The representatives (|Im| <= omega/2) of every multiplier must be among them.
       const bool complete =
@@ -765,6 +771,7 @@ std::vector<std::complex<double>> HarmonicBalance::HillExponents(const Vector& u
           });
       if (complete) return chosen;
     }
+    if (attempted) ++hill_fallbacks_;
   }
   const Eigen::PartialPivLU<Matrix> d2_lu(d2);
   Matrix companion = Matrix::Zero(2 * size, 2 * size);

@@ -123,6 +123,9 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   /// smallest |Im|, sorted by decreasing real part. Multipliers over the orbit's period are
   /// exp(mu 2 pi subharmonic / omega).
   std::vector<std::complex<double>> FloquetExponents(const Vector& u, double lambda) const;
+  /// Times the shift-invert Hill path was tried and fell back to the whole spectrum (a
+  /// diagnostic: small Hill matrices go to the whole spectrum directly and are not counted).
+  int hill_fallbacks() const { return hill_fallbacks_; }
   /// Estimated truncation error (see truncation_tolerance) and the decay ratio per harmonic.
   double TruncationEstimate(const Vector& u, double* decay = nullptr) const;
   /// q[dof] and its phi-derivatives at phase phi from the series.
@@ -160,6 +163,7 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   // otherwise solve the same Hill problem twice. (The model must not change under it: the
   // solvers that change a model's damping run without stability.)
   mutable std::map<std::vector<double>, std::vector<std::complex<double>>> exponents_;
+  mutable int hill_fallbacks_ = 0;
   std::unique_ptr<Work> work_;
 };
 
