@@ -170,7 +170,8 @@ bool HarmonicBalance::EvaluateAt(const Vector& u, double omega, double scale, Ve
 
 bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
                                     Vector* residual, Matrix* jacobian_u, Vector* d_omega,
-                                    Vector* d_scale, Matrix* velocity_jacobian) const {
+                                    Vector* d_scale, Matrix* velocity_jacobian,
+                                    int jacobian_harmonics) const {
   Work& w = *work_;
   const int m = w.m;
   const int size = n_ * m;
@@ -242,8 +243,12 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
   }
 
   if (jacobian_u != nullptr) {
-    jacobian_u->resize(size, size);
-    if (velocity_jacobian != nullptr) velocity_jacobian->resize(size, size);
+    // h: the harmonics the Jacobian is filled for (all of them but for Hill's method), mj its
+    // block size; the spectra still come from the whole orbit.
+    const int h = jacobian_harmonics > 0 ? std::min(jacobian_harmonics, harmonics_) : harmonics_;
+    const int mj = 2 * h + 1;
+    jacobian_u->resize(n_ * mj, n_ * mj);
+    if (velocity_jacobian != nullptr) velocity_jacobian->resize(n_ * mj, n_ * mj);
     const int n_samples = samples_;
     // The discrete Galerkin projection of s(phi) x(phi) is linear in x with a Toeplitz-plus-
     // Hankel matrix T(s) in the spectrum of s: exact derivative of the AFT residual, aliasing
@@ -263,7 +268,6 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
         im[index + span] = value.imag() * inv_n;
       }
     };
-    const int h = harmonics_;
     for (int d = 0; d < n_; ++d) {
       for (int l = 0; l < n_; ++l) {
         const int row = d * n_ + l;
@@ -277,7 +281,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
         // J = T(S) + omega T(V) D - omega^2 k^2 M, with v = omega D x, D (a_k, b_k) =
         // (k b_k, -k a_k): column A(c) takes -omega c T(V) column B(c), column B(c) takes
         // +omega c T(V) column A(c). One pass, column by column (Eigen is column-major).
-        auto block = jacobian_u->block(d * m, l * m, m, m);
+        auto block = jacobian_u->block(d * mj, l * mj, mj, mj);
         double* col0 = &block(0, 0);
         col0[0] = sr[0];
         for (int k = 1; k <= h; ++k) {
@@ -300,7 +304,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
           cb[B(c)] -= omega * omega * c * c * mass;
         }
         if (velocity_jacobian == nullptr) continue;
-        auto t = velocity_jacobian->block(d * m, l * m, m, m);
+        auto t = velocity_jacobian->block(d * mj, l * mj, mj, mj);
         t(0, 0) = vr[0];
         for (int k = 1; k <= h; ++k) {
           t(A(k), 0) = 2.0 * vr[k];
@@ -711,22 +715,23 @@ std::vector<std::complex<double>> HarmonicBalance::FloquetExponents(const Vector
 std::vector<std::complex<double>> HarmonicBalance::HillExponents(const Vector& u,
                                                                  double lambda) const {
   const double omega = OmegaAt(lambda) / options_.subharmonic;  // the series' base frequency
-  Matrix jacobian, velocity_jacobian;
-  if (!EvaluateParts(u, OmegaAt(lambda), ScaleAt(lambda), nullptr, &jacobian, nullptr, nullptr,
-                     &velocity_jacobian)) {
-    return {};
-  }
-  const int m = 2 * harmonics_ + 1;
   const int hh = std::min(options_.hill_harmonics, harmonics_);
   const int mh = 2 * hh + 1;
   const int size = n_ * mh;
+  // Only the truncation's blocks: at H = 128 the whole Jacobian (twice 257 x 257 per dof
+  // pair) had cost more than the eigenproblem.
+  Matrix jacobian, velocity_jacobian;
+  if (!EvaluateParts(u, OmegaAt(lambda), ScaleAt(lambda), nullptr, &jacobian, nullptr, nullptr,
+                     &velocity_jacobian, hh)) {
+    return {};
+  }
   // Perturbations e^{mu tau} z(tau) with z periodic: (J + mu D1 + mu^2 D2) z = 0 on the
   // harmonics up to hh, D1 = 2 omega M (x) D + T(df/dv), D2 = M (x) I.
   Matrix d0(size, size), d1 = Matrix::Zero(size, size), d2 = Matrix::Zero(size, size);
   for (int d = 0; d < n_; ++d) {
     for (int l = 0; l < n_; ++l) {
-      d0.block(d * mh, l * mh, mh, mh) = jacobian.block(d * m, l * m, mh, mh);
-      d1.block(d * mh, l * mh, mh, mh) = velocity_jacobian.block(d * m, l * m, mh, mh);
+      d0.block(d * mh, l * mh, mh, mh) = jacobian.block(d * mh, l * mh, mh, mh);
+      d1.block(d * mh, l * mh, mh, mh) = velocity_jacobian.block(d * mh, l * mh, mh, mh);
       for (int i = 0; i < mh; ++i) d2(d * mh + i, l * mh + i) = mass_(d, l);
       for (int k = 1; k <= hh; ++k) {
         d1(d * mh + B(k), l * mh + A(k)) -= 2.0 * omega * k * mass_(d, l);

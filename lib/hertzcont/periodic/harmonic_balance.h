@@ -141,10 +141,12 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   // FloquetExponents without the cache.
   std::vector<std::complex<double>> HillExponents(const Vector& u, double lambda) const;
   // velocity_jacobian (with jacobian_u): T(df/dv) alone, without the derivative operator,
-  // which Hill's method needs.
+  // which Hill's method needs. jacobian_harmonics (0: H): the Jacobians only for the
+  // harmonics up to it, each degree of freedom's block of size 2 jacobian_harmonics + 1
+  // (the same entries as the full Jacobian's leading blocks, which Hill's method truncates to).
   bool EvaluateParts(const Vector& u, double omega, double scale, Vector* residual,
                      Matrix* jacobian_u, Vector* d_omega, Vector* d_scale,
-                     Matrix* velocity_jacobian = nullptr) const;
+                     Matrix* velocity_jacobian = nullptr, int jacobian_harmonics = 0) const;
   // Smallest gap over the orbit, located on the series (needs positions only), with the phase
   // and the contact where it is reached.
   double MinGap(const Vector& u) const;
