@@ -45,6 +45,10 @@ TEST(ContinuationOptions, DefaultsAreValid) {
   chord.chord_contraction = 1.0;
   EXPECT_FALSE(chord.IsValid(&why));
   EXPECT_EQ(why, "chord_contraction = 1 must lie in [0, 1)");
+  ContinuationOptions lambda_step;
+  lambda_step.max_lambda_step = 0.0;
+  EXPECT_FALSE(lambda_step.IsValid(&why));
+  EXPECT_EQ(why, "max_lambda_step = 0 must be > 0");
 }
 
 TEST(Continue, TracesTheCubicThroughBothFoldsAndLocatesThem) {

@@ -223,6 +223,29 @@ TEST(FrequencyResponse, FromAboveMeetsTheSameTwoFoldsFirst) {
   EXPECT_GT(r.points.front().omega, r.points.back().omega);
 }
 
+TEST(FrequencyResponse, FromAboveDoesNotStepOverANarrowResonance) {
+  // Coming down from omega = 1.5, steps of up to 0.6 in omega had passed over the whole
+  // resonance at light damping, both ends on the small-amplitude branch: jumps reported "no
+  // folds" at zeta = 0.002 (sigma 0.002-0.005) and zeta = 0.005, sigma = 0.0072 and 0.008.
+  // With the steps' change of omega capped at 5 zeta the folds are those of a run up through
+  // a window around the resonance.
+  struct Case {
+    double sigma, zeta, omega_min, omega_max;
+  };
+  for (const Case c : {Case{0.008, 0.005, 0.95, 1.02}, Case{0.003, 0.002, 0.97, 1.01}}) {
+    const FrequencyResponse down = HertzFrequencyResponse(c.sigma, c.zeta, JumpsOptions());
+    FrequencyResponseOptions window;
+    window.stability = false;
+    window.omega_min = c.omega_min;
+    window.omega_max = c.omega_max;
+    const FrequencyResponse up = HertzFrequencyResponse(c.sigma, c.zeta, window);
+    ASSERT_EQ(up.folds.size(), 2u) << up.BriefReport();
+    ASSERT_EQ(down.folds.size(), 2u) << "sigma = " << c.sigma << ", zeta = " << c.zeta << ": "
+                                      << down.BriefReport();
+    for (int f = 0; f < 2; ++f) EXPECT_NEAR(down.folds[f].omega, up.folds[f].omega, 1e-9);
+  }
+}
+
 TEST(FrequencyResponse, HarmonicBalanceDeepInContactLossStallsInsteadOfCreeping) {
   // jumps' run at sigma = 0.018 by harmonic balance: past grazing the corrector fails at
   // every step longer than ~1e-3, and the step used to halve to min_step and double back over
@@ -230,14 +253,25 @@ TEST(FrequencyResponse, HarmonicBalanceDeepInContactLossStallsInsteadOfCreeping)
   // guard ends it within a few of its windows (measured: 67 points, 0.23 s with Newton's
   // corrector; 234 points, 0.56 s with chord steps, whose cheaper failures let the creep
   // advance a little further per window), with the same verdict that harmonic balance
-  // cannot follow this branch.
+  // cannot follow this branch. Traced through FrequencyResponseOf (no cap on the steps'
+  // change of omega), as for any model.
   FrequencyResponseOptions options = JumpsOptions();
-  const FrequencyResponse r = HertzFrequencyResponse(0.018, 0.005, options);
+  const HertzContact model(0.005);
+  const FrequencyResponse r = FrequencyResponseOf(model, HertzContact::Load(0.018, 0.0),
+                                                  Vector::Zero(1), options);
   EXPECT_FALSE(r.ok());
   EXPECT_EQ(r.summary.termination, ContinuationTermination::kStalled) << r.BriefReport();
   EXPECT_LT(r.points.size(), 400u);
   ASSERT_FALSE(r.points.empty());
   EXPECT_TRUE(r.points.back().contact_loss);
+  // HertzFrequencyResponse caps that change at 5 zeta: the steps never grow far enough to
+  // creep, and the run ends at min_step instead (measured: 62 points, 0.23 s), with the
+  // same verdict.
+  const FrequencyResponse capped = HertzFrequencyResponse(0.018, 0.005, options);
+  EXPECT_FALSE(capped.ok());
+  EXPECT_LT(capped.points.size(), 400u) << capped.BriefReport();
+  ASSERT_FALSE(capped.points.empty());
+  EXPECT_TRUE(capped.points.back().contact_loss);
   // The guard is off with stall_points = 0 (not run here: that is the 21 s creep).
   options.continuation.stall_points = -1;
   std::string why;

@@ -9,6 +9,10 @@ struct ContinuationOptions {
   double initial_step{0.02};    ///< arclength of the first step (in the (u, lambda) norm)
   double min_step{1e-7};        ///< below this a failing step ends the run
   double max_step{1.0};         ///< upper bound of the arclength step
+  /// Upper bound of the step's change of lambda, h |t_lambda| (infinite: none). A resonance
+  /// narrower than a step in lambda can be passed over with both ends on one branch;
+  /// HertzFrequencyResponse sets 5 zeta.
+  double max_lambda_step{std::numeric_limits<double>::infinity()};
   double lambda_min{-std::numeric_limits<double>::infinity()};  ///< stop below
   double lambda_max{std::numeric_limits<double>::infinity()};   ///< stop above
   int direction{+1};            ///< initial sign of d lambda / ds

@@ -618,6 +618,13 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
   }
 }
 
+// The step along t whose change of lambda is at most options.max_lambda_step.
+double LambdaLimitedStep(const ContinuationOptions& options, const Vector& t, double h) {
+  const double along = std::abs(t[t.size() - 1]);
+  if (!(along * h > options.max_lambda_step)) return h;
+  return std::max(options.max_lambda_step / along, options.min_step);
+}
+
 // A step that holds two sign changes of a monitor shows none at its ends: a narrow
 // period-doubling tongue (0.055 wide near omega = 2) or a brief contact loss went unseen
 // between two points of an unguided run. So where a monitor heads for zero, the next step
@@ -664,6 +671,7 @@ bool ContinuationOptions::IsValid(std::string* why) const {
          CheckField(max_corrector_distance > 0.0, "max_corrector_distance", max_corrector_distance,
                     "be > 0", why) &&
          CheckField(max_step_growth > 1.0, "max_step_growth", max_step_growth, "be > 1", why) &&
+         CheckField(max_lambda_step > 0.0, "max_lambda_step", max_lambda_step, "be > 0", why) &&
          CheckField(chord_contraction >= 0.0 && chord_contraction < 1.0, "chord_contraction",
                     chord_contraction, "lie in [0, 1)", why) &&
          CheckField(stall_points >= 0, "stall_points", stall_points, "be >= 0", why) &&
@@ -783,7 +791,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     return finish(ContinuationTermination::kMaxPoints, "stopped by the observer");
   }
 
-  double h = options.initial_step;
+  double h = LambdaLimitedStep(options, t, options.initial_step);
   Vector y_new, t_new;
   // The stall guard's window: per accepted point, its step and the rejections before it.
   std::deque<std::pair<double, int>> recent;
@@ -980,6 +988,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
                                      0.5, options.max_step_growth);
     if (angle > 0.5 * options.max_tangent_angle) growth = std::min(growth, 1.0);
     h = std::clamp(h * growth, options.min_step, options.max_step);
+    h = LambdaLimitedStep(options, t, h);
     h = MonitorGuardedStep(options, branch.points, h_used, h);
   }
 }

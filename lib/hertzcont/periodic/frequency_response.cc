@@ -18,6 +18,8 @@ namespace {
 // The stability monitor is the largest real part of the Floquet exponents; exponents within
 // this of zero are the trivial/neutral ones a fold passes through.
 constexpr double kStabilityMargin = 1e-9;
+// The Hertz curves' largest change of omega per step, in units of zeta.
+constexpr double kStepsPerWidth = 5.0;
 
 }  // namespace
 
@@ -178,8 +180,20 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
   RequireArgument(CheckField(std::isfinite(sigma) && sigma > 0.0, "sigma", sigma, "be > 0", &why),
                   why);
   const HertzContact model(zeta);
+  // Steps that change omega by less than a few resonance widths (2 zeta at half power) cannot
+  // pass over the resonance. Without this cap, jumps'
+  // run down from omega = 1.5 went over it in one step at zeta = 0.002 (sigma 0.002-0.005)
+  // and at zeta = 0.005, sigma = 0.0072 and 0.008, reporting no folds: both ends were on the
+  // same nearly linear branch, with tangents alike and a small corrector distance.
+  // (Harmonic balance only: shooting's impacting curves locate their folds on noisy test
+  // functions, and the shorter steps left one unlocated.)
+  FrequencyResponseOptions capped = options;
+  if (zeta > 0.0 && options.method == PeriodicMethod::kHarmonicBalance) {
+    capped.continuation.max_lambda_step =
+        std::min(options.continuation.max_lambda_step, kStepsPerWidth * zeta);
+  }
   FrequencyResponse response =
-      FrequencyResponseOf(model, HertzContact::Load(sigma, 0.0), Vector::Zero(1), options, observer);
+      FrequencyResponseOf(model, HertzContact::Load(sigma, 0.0), Vector::Zero(1), capped, observer);
   response.sigma = sigma;
   response.zeta = zeta;
   return response;
