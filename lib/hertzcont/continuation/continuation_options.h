@@ -33,7 +33,7 @@ struct ContinuationOptions {
   /// keeps the factorisation it holds (the last point's, then its own), with Broyden's
   /// updates, while each quasi-Newton step shrinks the correction by this factor or more; a
   /// slower one brings a fresh factorisation (0: Newton's factorisation at every iteration).
-  /// The benchmark curve then takes 85 factorisations instead of 155 (docs/performance.md).
+  /// The benchmark curve then takes 73 factorisations instead of 143 (docs/performance.md).
   double chord_contraction{0.25};
   /// The run ends as stalled when the last stall_points points came after at least half as
   /// many rejected steps and together advanced less than initial_step in arclength (0:

@@ -19,7 +19,7 @@ namespace {
 // this of zero are the trivial/neutral ones a fold passes through.
 constexpr double kStabilityMargin = 1e-9;
 // The Hertz curves' largest change of omega per step, in units of zeta.
-constexpr double kStepsPerWidth = 5.0;
+constexpr double kOmegaStepPerZeta = 5.0;
 
 }  // namespace
 
@@ -181,16 +181,16 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
                   why);
   const HertzContact model(zeta);
   // Steps that change omega by less than a few resonance widths (2 zeta at half power) cannot
-  // pass over the resonance. Without this cap, jumps'
-  // run down from omega = 1.5 went over it in one step at zeta = 0.002 (sigma 0.002-0.005)
-  // and at zeta = 0.005, sigma = 0.0072 and 0.008, reporting no folds: both ends were on the
-  // same nearly linear branch, with tangents alike and a small corrector distance.
-  // (Harmonic balance only: shooting's impacting curves locate their folds on noisy test
-  // functions, and the shorter steps left one unlocated.)
+  // pass over the resonance. Without this cap, jumps' run down from omega = 1.5 went over it
+  // in one step at zeta = 0.002 (sigma 0.002-0.005) and at zeta = 0.005, sigma = 0.0072 and
+  // 0.008, reporting no folds: both ends were on the same nearly linear branch, with
+  // tangents alike and a small corrector distance. (Harmonic balance only: shooting's
+  // impacting curves locate their folds on noisy test functions, and the shorter steps left
+  // one unlocated.)
   FrequencyResponseOptions capped = options;
   if (zeta > 0.0 && options.method == PeriodicMethod::kHarmonicBalance) {
     capped.continuation.max_lambda_step =
-        std::min(options.continuation.max_lambda_step, kStepsPerWidth * zeta);
+        std::min(options.continuation.max_lambda_step, kOmegaStepPerZeta * zeta);
   }
   FrequencyResponse response =
       FrequencyResponseOf(model, HertzContact::Load(sigma, 0.0), Vector::Zero(1), capped, observer);

@@ -727,11 +727,11 @@ std::vector<std::complex<double>> HarmonicBalance::HillExponents(const Vector& u
   }
   // Perturbations e^{mu tau} z(tau) with z periodic: (J + mu D1 + mu^2 D2) z = 0 on the
   // harmonics up to hh, D1 = 2 omega M (x) D + T(df/dv), D2 = M (x) I.
-  Matrix d0(size, size), d1 = Matrix::Zero(size, size), d2 = Matrix::Zero(size, size);
+  // The truncated Jacobians are J and T(df/dv) on those harmonics already.
+  const Matrix d0 = std::move(jacobian);
+  Matrix d1 = std::move(velocity_jacobian), d2 = Matrix::Zero(size, size);
   for (int d = 0; d < n_; ++d) {
     for (int l = 0; l < n_; ++l) {
-      d0.block(d * mh, l * mh, mh, mh) = jacobian.block(d * mh, l * mh, mh, mh);
-      d1.block(d * mh, l * mh, mh, mh) = velocity_jacobian.block(d * mh, l * mh, mh, mh);
       for (int i = 0; i < mh; ++i) d2(d * mh + i, l * mh + i) = mass_(d, l);
       for (int k = 1; k <= hh; ++k) {
         d1(d * mh + B(k), l * mh + A(k)) -= 2.0 * omega * k * mass_(d, l);
