@@ -54,17 +54,30 @@ void HertzContact::NaturalForce(const Vector& q, const Vector& v, Vector* f, Mat
 void HertzContact::NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f,
                                        Matrix* df_dq, Matrix* df_dv,
                                        ForceSampleScratch* /*scratch*/) const {
+  // One row of samples, contiguous: whole-array passes, so that the square roots vectorise
+  // (a per-sample branch around std::sqrt keeps the compiler to one at a time; this was 9 %
+  // of the benchmark curve's time).
+  const Eigen::Index count = q.cols();
   const bool jacobians = df_dq != nullptr && df_dv != nullptr;
   const double damping = 2.0 * zeta_;
-  for (int j = 0; j < q.cols(); ++j) {
+  const Eigen::Map<const Eigen::ArrayXd> qs(q.data(), count), vs(v.data(), count);
+  Eigen::Map<Eigen::ArrayXd> fs(f->data(), count);
+  fs = (1.0 + 2.0 * qs / 3.0).max(0.0);  // the compression, zero where open
+  if (jacobians) {
+    Eigen::Map<Eigen::ArrayXd> stiffness(df_dq->data(), count);
+    stiffness = fs.sqrt();
+    fs *= stiffness;
+  } else {
+    fs *= fs.sqrt();
+  }
+  double* force = f->data();
+  double* dv = jacobians ? df_dv->data() : nullptr;
+  for (Eigen::Index j = 0; j < count; ++j) {
     // As NaturalForce: open below zero compression, and at zero compression when separating.
-    const double u = 1.0 + 2.0 * q(0, j) / 3.0;
-    const bool open = u < 0.0 || (u == 0.0 && v(0, j) < 0.0);
-    const double root = open ? 0.0 : std::sqrt(u);
-    (*f)(0, j) = open ? 0.0 : u * root + damping * v(0, j);
-    if (!jacobians) continue;
-    (*df_dq)(0, j) = root;
-    (*df_dv)(0, j) = open ? 0.0 : damping;
+    const double u = 1.0 + 2.0 * qs[j] / 3.0;
+    const bool open = u < 0.0 || (u == 0.0 && vs[j] < 0.0);
+    force[j] += open ? 0.0 : damping * vs[j];
+    if (dv != nullptr) dv[j] = open ? 0.0 : damping;
   }
 }
 
