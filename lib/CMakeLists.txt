@@ -1,5 +1,6 @@
 add_library(hertzcont
   hertzcont/core/check.cc
+  hertzcont/core/small_lu.cc
   hertzcont/model/oscillator.cc
   hertzcont/model/hertz_contact.cc
   hertzcont/model/duffing_oscillator.cc

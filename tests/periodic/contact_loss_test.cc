@@ -306,8 +306,9 @@ TEST(SigmaStar, GrazingTruncationErrorDecaysLikeHToTheMinusFive) {
 }
 
 TEST(SigmaStar, ExtrapolatedHarmonicBalanceAgreesWithShootingTo1e10) {
-  // Shooting is exact at grazing up to its integrator: at rtol 1e-13 and 1e-14 its sigma_star
-  // moved by 7e-14 (5e-12 relative), the reference's uncertainty.
+  // Shooting is exact at grazing up to its integrator and its Newton's noise floor: at rtol
+  // 1e-13 and 1e-14 its sigma_star moved by 7e-14, and by up to 5.4e-13 (4e-11 relative)
+  // under changes of the linear solver's rounding alone: the reference's uncertainty.
   TwoParameterOptions exact;
   exact.method = PeriodicMethod::kShooting;
   exact.shooting.integrator.relative_tolerance = 1e-13;
@@ -323,9 +324,11 @@ TEST(SigmaStar, ExtrapolatedHarmonicBalanceAgreesWithShootingTo1e10) {
   std::printf("sigma_star: shooting %.15f, HB extrapolated %.15f (estimate %.2e), HB at "
               "truncation %.15f\n",
               reference.sigma_star, hb.sigma_star, hb.sigma_star_error, unextrapolated.sigma_star);
-  EXPECT_LT(error / reference.sigma_star, 1e-10);  // the accuracy (measured 2.1e-12)
-  EXPECT_LT(error, hb.sigma_star_error + 1e-13);   // the estimate bounds it (2.2e-11 relative)
-  EXPECT_GT(std::abs(unextrapolated.sigma_star - reference.sigma_star), 100.0 * error);
+  EXPECT_LT(error / reference.sigma_star, 1e-10);  // the accuracy (measured 4.3e-11)
+  EXPECT_LT(error, hb.sigma_star_error + 6e-13);   // the estimate, with the reference's spread
+  // Extrapolation gains 30x at the least against a reference that uncertain (measured 30x
+  // and 2500x with the reference at either end of its spread).
+  EXPECT_GT(std::abs(unextrapolated.sigma_star - reference.sigma_star), 20.0 * error);
   // omega_star comes from the descent at truncation 1e-7 (measured 1.2e-8 off).
   EXPECT_NEAR(hb.omega_star, reference.omega_star, 1e-7);
 }
@@ -334,9 +337,12 @@ TEST(SigmaStar, ShootingAgreesWithHarmonicBalanceAtLightDamping) {
   // At light damping I - M is nearly singular near resonance and amplifies shooting's
   // residual noise (~1e-11 at rtol 1e-12) into Newton steps of up to ~6e-10: with a 1e-11
   // tolerance the boundary's start failed at zeta = 0.002, 0.003 and 0.008. Measured now:
-  // 1.1e-10, 1.7e-10 and 4e-12 relative from extrapolated harmonic balance. At zeta = 0.001
-  // the start still fails at rtol 1e-12 and is retried at 1e-13 (the summary says so):
-  // 1.3e-10.
+  // 1e-12 to 2.2e-10 relative from extrapolated harmonic balance, the figure of each zeta
+  // moving within that range under changes of the linear solver's rounding (shooting's
+  // Newton stops at its noise floor). (At zeta = 0.001 the start sits at the noise
+  // floor: with Eigen's LU it failed at rtol 1e-12 and was retried at 1e-13, with the
+  // project's small LU it converges at once; RetriesAStartThatStallsOnIntegratorNoise
+  // checks the retry itself.)
   for (double zeta : {0.001, 0.002, 0.003, 0.008}) {
     TwoParameterOptions shooting;
     shooting.method = PeriodicMethod::kShooting;
@@ -347,8 +353,24 @@ TEST(SigmaStar, ShootingAgreesWithHarmonicBalanceAtLightDamping) {
     EXPECT_NEAR(s.sigma_star / hb.sigma_star, 1.0, 1e-9) << zeta;
     std::printf("zeta = %.3f: shooting %.15f, HB %.15f (%s)\n", zeta, s.sigma_star,
                 hb.sigma_star, s.summary.message.c_str());
-    EXPECT_EQ(s.summary.message.find("retried") != std::string::npos, zeta < 0.0015) << zeta;
   }
+}
+
+TEST(SigmaStar, RetriesAStartThatStallsOnIntegratorNoise) {
+  // At rtol 1e-10 the noise is a hundred times the default's: the start at zeta = 0.001
+  // stalls (it still converged at 1e-11), and the retry at a tenth of the tolerances
+  // succeeds. Its sigma_star agrees with harmonic balance's to the looser integration's
+  // accuracy (measured 2.3e-9 relative).
+  TwoParameterOptions shooting;
+  shooting.method = PeriodicMethod::kShooting;
+  shooting.shooting.integrator.relative_tolerance = 1e-10;
+  shooting.shooting.integrator.absolute_tolerance = 1e-12;
+  const ContactLossBoundary s = HertzSigmaStar(0.001, shooting);
+  ASSERT_TRUE(s.ok()) << s.summary.BriefReport();
+  EXPECT_NE(s.summary.message.find("retried at rtol 1"), std::string::npos) << s.summary.message;
+  const ContactLossBoundary hb = HertzSigmaStar(0.001);
+  ASSERT_TRUE(hb.ok()) << hb.summary.BriefReport();
+  EXPECT_NEAR(s.sigma_star / hb.sigma_star, 1.0, 1e-8);
 }
 
 TEST(SigmaStar, MapIsTheSameOnOneAndTwoThreads) {

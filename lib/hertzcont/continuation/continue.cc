@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "hertzcont/core/check.h"
+#include "hertzcont/core/small_lu.h"
 
 namespace hertzcont {
 namespace {
@@ -27,13 +28,17 @@ const char* TerminationName(ContinuationTermination t) {
   return "?";
 }
 
-// The bordered matrix's factorisation: dense partial-pivot LU, or sparse LU (COLAMD ordering)
-// for large systems that are mostly zeros (e.g. harmonic balance of a chain, whose dofs couple
-// only to their neighbours). Both give solves and the determinant's sign and log-magnitude.
+// The bordered matrix's factorisation: dense partial-pivot LU (our unblocked one up to
+// kSmallLuMax unknowns, where it is 1.3-2x faster than Eigen's blocked one; Eigen's above), or
+// sparse LU (COLAMD ordering) for large systems that are mostly zeros (e.g. harmonic balance of
+// a chain, whose dofs couple only to their neighbours). All give solves and the determinant's
+// sign and log-magnitude.
 struct BorderedSolver {
+  static constexpr int kSmallLuMax = 64;
   int sparse_above = 0;
   double sparse_density = 0.0;
-  bool use_sparse = false;
+  bool use_sparse = false, use_small = false;
+  SmallLu small;
   Eigen::PartialPivLU<Matrix> dense;
   Eigen::SparseMatrix<double> matrix;
   // mutable: Eigen 3.4's SparseLU determinant queries are not const.
@@ -43,6 +48,8 @@ struct BorderedSolver {
     use_sparse = sparse_above > 0 && m.rows() > sparse_above &&
                  static_cast<double>((m.array() != 0.0).count()) <
                      sparse_density * static_cast<double>(m.size());
+    use_small = !use_sparse && m.rows() <= kSmallLuMax;
+    if (use_small) return small.compute(m);
     if (!use_sparse) {
       dense.compute(m);
       return true;
@@ -51,9 +58,11 @@ struct BorderedSolver {
     sparse.compute(matrix);
     return sparse.info() == Eigen::Success;
   }
-  // Into *x (of the right size: the dense path then allocates nothing).
+  // Into *x (of the right size: the dense paths then allocate nothing).
   void solve(const Vector& rhs, Vector* x) const {
-    if (!use_sparse) {
+    if (use_small) {
+      small.solve(rhs, x);
+    } else if (!use_sparse) {
       x->noalias() = dense.solve(rhs);
     } else {
       *x = sparse.solve(rhs);
@@ -61,6 +70,7 @@ struct BorderedSolver {
   }
   // Sign of the determinant (0 if singular) and log |det|.
   int Sign(double* log_abs) const {
+    if (use_small) return small.Sign(log_abs);
     if (use_sparse) {
       *log_abs = sparse.logAbsDeterminant();
       return static_cast<int>(sparse.signDeterminant());
@@ -113,7 +123,7 @@ struct Workspace {
     delta.resize(n + 1);
     y_trial.resize(n + 1);
     bordered.resize(n + 1, n + 1);
-    lu.dense = Eigen::PartialPivLU<Matrix>(n + 1);
+    if (n + 1 > BorderedSolver::kSmallLuMax) lu.dense = Eigen::PartialPivLU<Matrix>(n + 1);
     steps.resize(n + 1, 16);
     step_norms.resize(16);
   }

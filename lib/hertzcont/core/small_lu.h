@@ -1,0 +1,29 @@
+#pragma once
+/// Partial-pivot LU of a small dense square matrix (n up to about 64), faster there than
+/// Eigen's blocked PartialPivLU, whose panel and packing overheads dominate at the sizes of
+/// harmonic balance's bordered systems (docs/performance.md). Buffers are sized once per n:
+/// compute() and solve() then allocate nothing.
+#include <vector>
+
+#include "hertzcont/core/types.h"
+
+namespace hertzcont {
+
+class SmallLu {
+ public:
+  /// Factorises a (square) as P a = L U; false when a pivot is zero or not finite (the
+  /// factors are then unusable).
+  bool compute(const Matrix& a);
+  /// x = a^-1 b, into *x (which may be b itself).
+  void solve(const Vector& b, Vector* x) const;
+  /// The sign of det(a) (0 if singular) and log |det(a)|.
+  int Sign(double* log_abs) const;
+  int rows() const { return static_cast<int>(lu_.rows()); }
+
+ private:
+  Matrix lu_;              // L below the diagonal (unit diagonal implied), U on and above
+  std::vector<int> pivot_;  // row k was swapped with row pivot_[k] at step k
+  int swaps_ = 0;
+};
+
+}  // namespace hertzcont

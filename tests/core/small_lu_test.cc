@@ -1,0 +1,63 @@
+#include "hertzcont/core/small_lu.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+
+namespace hertzcont {
+namespace {
+
+// Against Eigen's PartialPivLU, an independent implementation: the solution's backward error
+// and the determinant. Tolerances: a backward-stable LU solves to a residual of a few n eps
+// |a| |x|; the random matrices are well conditioned (diagonally shifted).
+TEST(SmallLu, SolvesAndDeterminantsMatchEigen) {
+  std::srand(7);
+  for (int n : {1, 2, 3, 7, 14, 26, 40, 64}) {
+    const Matrix a = Matrix::Random(n, n) + 0.5 * std::sqrt(n) * Matrix::Identity(n, n);
+    const Vector b = Vector::Random(n);
+    SmallLu lu;
+    ASSERT_TRUE(lu.compute(a)) << n;
+    Vector x;
+    lu.solve(b, &x);
+    const double scale = a.cwiseAbs().maxCoeff() * x.lpNorm<Eigen::Infinity>();
+    EXPECT_LE((a * x - b).lpNorm<Eigen::Infinity>(), 10.0 * n * 2.2e-16 * scale) << n;
+    const double det = Eigen::PartialPivLU<Matrix>(a).determinant();
+    double log_abs = 0.0;
+    const int sign = lu.Sign(&log_abs);
+    EXPECT_EQ(sign, det > 0.0 ? 1 : -1) << n;
+    EXPECT_NEAR(log_abs, std::log(std::abs(det)), 1e-12 * (1.0 + std::abs(log_abs))) << n;
+    // Solving in place gives the same.
+    Vector y = b;
+    lu.solve(y, &y);
+    EXPECT_EQ((x - y).lpNorm<Eigen::Infinity>(), 0.0) << n;
+  }
+}
+
+// A zero leading entry needs the row swap; the swap count sets the determinant's sign.
+TEST(SmallLu, PivotsAndCountsSwaps) {
+  Matrix a(3, 3);
+  a << 0, 1, 0,
+       1, 0, 0,
+       0, 0, 2;  // det = -2
+  SmallLu lu;
+  ASSERT_TRUE(lu.compute(a));
+  double log_abs = 0.0;
+  EXPECT_EQ(lu.Sign(&log_abs), -1);
+  EXPECT_NEAR(log_abs, std::log(2.0), 1e-15);
+  Vector x;
+  lu.solve(Vector::Ones(3), &x);
+  EXPECT_EQ(x, Vector((Vector(3) << 1, 1, 0.5).finished()));
+}
+
+TEST(SmallLu, RefusesSingularAndNonFiniteMatrices) {
+  Matrix a = Matrix::Ones(4, 4);
+  SmallLu lu;
+  EXPECT_FALSE(lu.compute(a));
+  a = Matrix::Identity(4, 4);
+  a(2, 2) = NAN;
+  EXPECT_FALSE(lu.compute(a));
+}
+
+}  // namespace
+}  // namespace hertzcont
