@@ -247,9 +247,10 @@ void RememberStep(Workspace& ws) {
 // each contracts by options.chord_contraction or better; a slower one brings a fresh
 // factorisation. *iterations counts factorisations plus a quarter of the quasi-Newton steps
 // (the step controller's measure of the corrector's work).
+// An iterate further than max_distance from the predictor ends the corrector as failed.
 bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
              const Vector& y_pred, const ContinuationOptions& options, Vector* y,
-             int* iterations) {
+             int* iterations, double max_distance = INFINITY) {
   // A quasi-Newton step costs a residual and a back-substitution; four of them weigh about
   // one Newton iteration for the step controller (two let it cut the benchmark curve's steps
   // to 38 points from 28 and cost 40 % more time).
@@ -262,6 +263,7 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
   if (!refactor) ws.drift = INFINITY;  // held from another corrector: not at this path
   ws.history = 0;  // and its updates were along another path
   int factorisations = 0, chords = 0;
+  bool restarted = false;
   // The iteration budget is in Newton-iteration equivalents, chord steps at their weight.
   const auto work = [&] { return kChordsPerIteration * factorisations + chords; };
   while (work() < kChordsPerIteration * options.max_newton_iterations) {
@@ -293,9 +295,15 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
       const double theta = step / monitor.previous;
       // Steps that do not contract may already have led away (the first one from a held
       // factorisation cannot be judged): Newton starts afresh from the predictor.
+      // A second failure goes on from where Newton's restart got to: restarting again would
+      // repeat the same steps to the same failure (the benchmark curve spent 10 evaluations
+      // so past its upper fold, until the budget ran out).
       if (!updated || !std::isfinite(step) || (monitor.iteration > 0 && theta >= 1.0)) {
-        *y = y_pred;
-        monitor = NewtonMonitor{options.newton_tolerance};
+        if (!restarted) {
+          *y = y_pred;
+          monitor = NewtonMonitor{options.newton_tolerance};
+          restarted = true;
+        }
         refactor = true;
         continue;
       }
@@ -309,6 +317,7 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
     // size (below tolerance at convergence); chord steps move further from that point.
     ws.drift = refactor_done ? 0.0 : ws.drift + step;
     *iterations = factorisations + (chords + kChordsPerIteration - 1) / kChordsPerIteration;
+    if (max_distance < INFINITY && (*y - y_pred).norm() > max_distance) return false;
     switch (monitor.Update(step)) {
       case NewtonMonitor::kConverged: return true;
       case NewtonMonitor::kDiverged: return false;
@@ -811,7 +820,14 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       return finish(ContinuationTermination::kMaxPoints, "");
     }
     const Vector predictor = y + h * t;
-    const bool corrected = Correct(problem, ws, t, predictor, options, &y_new, &iterations);
+    // The corrected point is rejected below if it lies further than max_corrector_distance h
+    // from the predictor; a corrector that wanders twice as far gives up early (past the
+    // benchmark curve's upper fold Newton went on to a point 0.2 away in lambda from a
+    // predictor 0.025 from the last point).
+    const double max_distance =
+        h > options.min_step ? 2.0 * options.max_corrector_distance * h : INFINITY;
+    const bool corrected =
+        Correct(problem, ws, t, predictor, options, &y_new, &iterations, max_distance);
     summary.newton_iterations += iterations;
     bool accepted = corrected && TangentAfterCorrection(problem, ws, y_new, t, options, &t_new);
     int orientation_new = accepted ? Orientation(ws, t_new) : 0;
