@@ -59,6 +59,21 @@ void BM_FrfCurve(benchmark::State& state) {
 }
 BENCHMARK(BM_FrfCurve)->Arg(6)->Arg(8)->Arg(9)->Arg(10)->Arg(11)->Unit(benchmark::kMillisecond);
 
+// The same curve with FFTW's plans from a cache made outside the timed loop: what each curve
+// of a study that traces many costs (the first one plans each sample count once).
+void BM_FrfCurveWithPlanCache(benchmark::State& state) {
+  FrequencyResponseOptions options = CurveOptions(1e-9, false);
+  options.harmonic_balance.fft_plans = std::make_shared<FftPlans>();
+  const FrequencyResponse check = HertzFrequencyResponse(kSigma, kZeta, options);
+  RequireAccurateFolds(check, 1e-9, state);
+  for (auto _ : state) {
+    FrequencyResponse r = HertzFrequencyResponse(kSigma, kZeta, options);
+    benchmark::DoNotOptimize(r.folds.data());
+  }
+  state.counters["sizes_planned"] = options.harmonic_balance.fft_plans->sizes();
+}
+BENCHMARK(BM_FrfCurveWithPlanCache)->Unit(benchmark::kMillisecond);
+
 // The same curve with Newton's factorisation at every corrector iteration (no quasi-Newton
 // steps): the corrector's own baseline, in the same run.
 void BM_FrfCurveNewtonCorrector(benchmark::State& state) {

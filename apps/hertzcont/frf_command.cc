@@ -399,6 +399,7 @@ class JumpsCommand final : public ResponseCommandBase {
     options.stability = false;
     options.stop_after_two_folds = true;
     options.from_above = true;
+    options.harmonic_balance.fft_plans = std::make_shared<FftPlans>();  // a second run reuses them
     Progress progress(StderrIsTerminal() && !json_);
     FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
     if (!r.ok()) throw RunFailed(r, method_ == "shooting");

@@ -152,6 +152,32 @@ TEST(FrequencyResponse, ChordStepsLocateTheSameFoldsAsNewton) {
       << chord.BriefReport() << "\n" << newton.BriefReport();
 }
 
+TEST(FrequencyResponse, SharedFftPlansGiveTheSameCurve) {
+  // Plans from a cache only execute elsewhere: every point the same, bit for bit, and the
+  // second curve plans nothing new.
+  FrequencyResponseOptions options;
+  options.omega_min = 0.85;
+  options.omega_max = 1.1;
+  const FrequencyResponse own = HertzFrequencyResponse(0.013, 0.005, options);
+  options.harmonic_balance.fft_plans = std::make_shared<FftPlans>();
+  const FrequencyResponse first = HertzFrequencyResponse(0.013, 0.005, options);
+  const int planned = options.harmonic_balance.fft_plans->sizes();
+  const FrequencyResponse second = HertzFrequencyResponse(0.013, 0.005, options);
+  EXPECT_EQ(options.harmonic_balance.fft_plans->sizes(), planned);
+  EXPECT_GE(planned, 3);  // the curve changes H through three sample counts at least
+  for (const FrequencyResponse* r : {&first, &second}) {
+    ASSERT_EQ(r->points.size(), own.points.size());
+    for (size_t i = 0; i < own.points.size(); ++i) {
+      EXPECT_EQ(r->points[i].omega, own.points[i].omega) << i;
+      EXPECT_EQ(r->points[i].orbit.eta_min, own.points[i].orbit.eta_min) << i;
+      EXPECT_EQ(r->points[i].stable, own.points[i].stable) << i;
+    }
+    ASSERT_EQ(r->folds.size(), 2u);
+    EXPECT_EQ(r->folds[0].omega, own.folds[0].omega);
+    EXPECT_EQ(r->folds[1].omega, own.folds[1].omega);
+  }
+}
+
 TEST(FrequencyResponse, JumpLabelsStabilityAndInvariantAlongTheBenchmarkCurve) {
   const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, FrequencyResponseOptions{});
   ASSERT_TRUE(r.ok()) << r.BriefReport();

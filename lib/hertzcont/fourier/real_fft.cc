@@ -2,6 +2,7 @@
 
 #include <fftw3.h>
 
+#include <map>
 #include <mutex>
 #include <string>
 
@@ -18,51 +19,95 @@ std::mutex& PlannerMutex() {
 }
 }  // namespace
 
-struct RealFft::Plans {
-  int n;
-  double* real;
-  fftw_complex* spectrum;
-  fftw_plan forward;
-  fftw_plan backward;
+// Plans made with one pair of buffers execute on any other pair of the same size and
+// alignment (fftw_malloc's) through FFTW's new-array interface (FFTW manual, 4.6).
+struct FftPlans::Pair {
+  fftw_plan forward = nullptr;
+  fftw_plan backward = nullptr;
 
-  explicit Plans(int size)
-      : n(size),
-        real(fftw_alloc_real(static_cast<size_t>(size))),
-        spectrum(fftw_alloc_complex(static_cast<size_t>(size / 2 + 1))),
-        forward(nullptr),
-        backward(nullptr) {
-    const std::lock_guard<std::mutex> lock(PlannerMutex());
-    // FFTW_ESTIMATE: planning cost matters at start-up (a whole jumps run is ~1 ms).
-    forward = fftw_plan_dft_r2c_1d(size, real, spectrum, FFTW_ESTIMATE);
-    backward = fftw_plan_dft_c2r_1d(size, spectrum, real, FFTW_ESTIMATE);
-  }
-  ~Plans() {
-    const std::lock_guard<std::mutex> lock(PlannerMutex());
-    fftw_destroy_plan(backward);
-    fftw_destroy_plan(forward);
+  explicit Pair(int size) {
+    double* real = fftw_alloc_real(static_cast<size_t>(size));
+    fftw_complex* spectrum = fftw_alloc_complex(static_cast<size_t>(size / 2 + 1));
+    {
+      const std::lock_guard<std::mutex> lock(PlannerMutex());
+      // FFTW_ESTIMATE: planning cost matters at start-up (a whole jumps run is ~1 ms); it
+      // also leaves the planning buffers untouched.
+      forward = fftw_plan_dft_r2c_1d(size, real, spectrum, FFTW_ESTIMATE);
+      backward = fftw_plan_dft_c2r_1d(size, spectrum, real, FFTW_ESTIMATE);
+    }
     fftw_free(spectrum);
     fftw_free(real);
   }
-  Plans(const Plans&) = delete;
-  Plans& operator=(const Plans&) = delete;
+  ~Pair() {
+    const std::lock_guard<std::mutex> lock(PlannerMutex());
+    fftw_destroy_plan(backward);
+    fftw_destroy_plan(forward);
+  }
+  Pair(const Pair&) = delete;
+  Pair& operator=(const Pair&) = delete;
 };
 
-RealFft::RealFft(int n) {
+struct FftPlans::State {
+  mutable std::mutex mutex;
+  std::map<int, std::unique_ptr<Pair>> pairs;
+};
+
+FftPlans::FftPlans() : state_(std::make_unique<State>()) {}
+FftPlans::~FftPlans() = default;
+
+const FftPlans::Pair& FftPlans::Get(int n) {
+  const std::lock_guard<std::mutex> lock(state_->mutex);
+  auto& pair = state_->pairs[n];
+  if (!pair) pair = std::make_unique<Pair>(n);
+  return *pair;
+}
+
+int FftPlans::sizes() const {
+  const std::lock_guard<std::mutex> lock(state_->mutex);
+  return static_cast<int>(state_->pairs.size());
+}
+
+struct RealFft::Buffers {
+  int n;
+  double* real;
+  fftw_complex* spectrum;
+  std::unique_ptr<FftPlans::Pair> own;  // when no cache was given
+  const FftPlans::Pair* plans;
+
+  Buffers(int size, FftPlans* cache)
+      : n(size),
+        real(fftw_alloc_real(static_cast<size_t>(size))),
+        spectrum(fftw_alloc_complex(static_cast<size_t>(size / 2 + 1))),
+        own(cache == nullptr ? std::make_unique<FftPlans::Pair>(size) : nullptr),
+        plans(cache == nullptr ? own.get() : &cache->Get(size)) {}
+  ~Buffers() {
+    fftw_free(spectrum);
+    fftw_free(real);
+  }
+  Buffers(const Buffers&) = delete;
+  Buffers& operator=(const Buffers&) = delete;
+};
+
+RealFft::RealFft(int n, FftPlans* plans) {
   RequireArgument(n >= 2, "RealFft: n = " + std::to_string(n) + " must be >= 2");
-  plans_ = std::make_unique<Plans>(n);
+  buffers_ = std::make_unique<Buffers>(n, plans);
 }
 RealFft::~RealFft() = default;
 RealFft::RealFft(RealFft&&) noexcept = default;
 RealFft& RealFft::operator=(RealFft&&) noexcept = default;
 
-int RealFft::size() const { return plans_->n; }
-std::span<double> RealFft::real() { return {plans_->real, static_cast<size_t>(plans_->n)}; }
+int RealFft::size() const { return buffers_->n; }
+std::span<double> RealFft::real() { return {buffers_->real, static_cast<size_t>(buffers_->n)}; }
 std::span<std::complex<double>> RealFft::spectrum() {
   // fftw_complex is layout-compatible with std::complex<double> (FFTW manual, 4.1.1).
-  return {reinterpret_cast<std::complex<double>*>(plans_->spectrum),
-          static_cast<size_t>(plans_->n / 2 + 1)};
+  return {reinterpret_cast<std::complex<double>*>(buffers_->spectrum),
+          static_cast<size_t>(buffers_->n / 2 + 1)};
 }
-void RealFft::Forward() { fftw_execute(plans_->forward); }
-void RealFft::Backward() { fftw_execute(plans_->backward); }
+void RealFft::Forward() {
+  fftw_execute_dft_r2c(buffers_->plans->forward, buffers_->real, buffers_->spectrum);
+}
+void RealFft::Backward() {
+  fftw_execute_dft_c2r(buffers_->plans->backward, buffers_->spectrum, buffers_->real);
+}
 
 }  // namespace hertzcont

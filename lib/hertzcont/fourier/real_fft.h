@@ -1,6 +1,7 @@
 #pragma once
 /// A forward/backward real FFT pair of one size with its own buffers (FFTW plans made once at
-/// construction; Forward()/Backward() only execute them). Unnormalised, FFTW's conventions:
+/// construction, or borrowed from an FftPlans cache; Forward()/Backward() only execute them).
+/// Unnormalised, FFTW's conventions:
 ///   spectrum[m] = sum_j real[j] e^{-2 pi i j m / n},  m = 0..n/2,
 ///   Backward: real[j] = sum_{m=0}^{n-1} spectrum[m] e^{+2 pi i j m / n} (Hermitian extension).
 #include <complex>
@@ -9,9 +10,13 @@
 
 namespace hertzcont {
 
+class FftPlans;
+
 class RealFft {
  public:
-  explicit RealFft(int n);  ///< n >= 2
+  /// n >= 2. With `plans`, the plans of size n come from that cache (made there once, for
+  /// every RealFft that asks; it must outlive this object), else this object makes its own.
+  explicit RealFft(int n, FftPlans* plans = nullptr);
   ~RealFft();
   RealFft(RealFft&&) noexcept;
   RealFft& operator=(RealFft&&) noexcept;
@@ -25,8 +30,29 @@ class RealFft {
   void Backward();  ///< spectrum -> real (the spectrum is overwritten)
 
  private:
-  struct Plans;
-  std::unique_ptr<Plans> plans_;
+  struct Buffers;
+  std::unique_ptr<Buffers> buffers_;
+};
+
+/// A cache of FFTW plans by size, owned by the caller and shared by the problems it is given
+/// to (HarmonicBalanceOptions::fft_plans), so that tracing many curves plans each size once:
+/// FFTW's planner costs ~8 us per plan even with FFTW_ESTIMATE, two per size, about a tenth
+/// of a benchmark curve. Thread-safe; the plans live as long as the cache.
+class FftPlans {
+ public:
+  FftPlans();
+  ~FftPlans();
+  FftPlans(const FftPlans&) = delete;
+  FftPlans& operator=(const FftPlans&) = delete;
+
+  struct Pair;
+  /// The plans of size n (made at the first request).
+  const Pair& Get(int n);
+  int sizes() const;  ///< how many sizes have been planned
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 }  // namespace hertzcont

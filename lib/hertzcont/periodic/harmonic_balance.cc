@@ -89,7 +89,7 @@ void HarmonicBalance::SetHarmonics(int harmonics) {
   harmonics_ = harmonics;
   samples_ = SamplesFor(harmonics, options_.samples_per_harmonic);
   auto& fft = ffts_[samples_];
-  if (!fft) fft = std::make_unique<RealFft>(samples_);
+  if (!fft) fft = std::make_unique<RealFft>(samples_, options_.fft_plans.get());
   work_->Resize(n_, harmonics_, samples_);
 }
 

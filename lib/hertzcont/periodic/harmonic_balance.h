@@ -51,6 +51,9 @@ struct HarmonicBalanceOptions {
   /// 1:2 subharmonic resonance); the forcing sits at harmonic `subharmonic`. H, min_harmonics
   /// and hill_harmonics count harmonics of that base frequency.
   int subharmonic{1};
+  /// FFTW plans shared with other problems (none: this problem plans its own). A study that
+  /// traces many curves gives them one cache and plans each sample count once.
+  std::shared_ptr<FftPlans> fft_plans;
 
   bool IsValid(std::string* why) const;
 };
