@@ -1,7 +1,9 @@
 #include "hertzcont/core/check.h"
+#include "hertzcont/core/types.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -27,6 +29,29 @@ TEST(CheckField, MessageNamesFieldValueAndRule) {
 TEST(RequireArgument, ThrowsInvalidArgument) {
   EXPECT_NO_THROW(RequireArgument(true, "fine"));
   EXPECT_THROW(RequireArgument(false, "bad"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hertzcont
+
+namespace hertzcont {
+namespace {
+
+TEST(AllFinite, IsFalseExactlyForInfinitiesAndNaNs) {
+  Matrix m = Matrix::Constant(5, 7, 1e308);  // finite, though its sum would overflow
+  m(2, 3) = -0.0;
+  EXPECT_TRUE(AllFinite(m));
+  EXPECT_TRUE(AllFinite(Vector()));
+  m(4, 6) = INFINITY;
+  EXPECT_FALSE(AllFinite(m));
+  m(4, 6) = -INFINITY;
+  EXPECT_FALSE(AllFinite(m));
+  m(4, 6) = NAN;
+  EXPECT_FALSE(AllFinite(m));
+  Vector v = Vector::Ones(9);
+  v[8] = NAN;
+  EXPECT_FALSE(AllFinite(v.head(9)));
+  EXPECT_TRUE(AllFinite(v.head(8)));
 }
 
 }  // namespace

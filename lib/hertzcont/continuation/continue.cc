@@ -164,7 +164,7 @@ bool Evaluate(const ContinuationProblem& problem, Workspace& ws, const Vector& y
   ++ws.evaluations;
   const int n = ws.n;
   return problem.Evaluate(y.head(n), y[n], &ws.residual, &ws.jacobian, &ws.jacobian_lambda) &&
-         ws.residual.allFinite() && ws.jacobian_lambda.allFinite();
+         AllFinite(ws.residual) && AllFinite(ws.jacobian_lambda);
 }
 
 void FillBordered(Workspace& ws, const Vector& border) {
@@ -210,7 +210,7 @@ bool SolveBordered(Workspace& ws, const Vector& t, const Vector& rhs, Vector* x)
   const double along = t.dot(ws.null_vector);
   if (!(std::abs(along) > 1e-8)) return false;
   *x += ((rhs[ws.n] - t.dot(*x)) / along) * ws.null_vector;
-  return x->allFinite();
+  return AllFinite(*x);
 }
 
 // Broyden's good update in Deuflhard's error-oriented form (QNERR): with the held
@@ -226,7 +226,7 @@ bool QuasiNewtonStep(Workspace& ws) {
   const double alpha = ws.steps.col(m - 1).dot(ws.delta) / ws.step_norms[m - 1];
   if (!(std::abs(1.0 - alpha) > 1e-3)) return false;
   ws.delta /= 1.0 - alpha;
-  return ws.delta.allFinite();
+  return AllFinite(ws.delta);
 }
 
 void RememberStep(Workspace& ws) {
@@ -277,7 +277,7 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
     } else {
       ++ws.evaluations;
       if (!problem.Evaluate(y->head(n), (*y)[n], &ws.residual, nullptr, nullptr) ||
-          !ws.residual.allFinite()) {
+          !AllFinite(ws.residual)) {
         return false;
       }
       ++chords;

@@ -218,7 +218,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
       r[A(nu)] -= scale * load_.amplitude[d];
       add_inertia(r, d, -omega * omega);
     }
-    if (!residual->allFinite()) return false;
+    if (!AllFinite(*residual)) return false;
   }
 
   if (d_scale != nullptr) {
@@ -322,7 +322,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
         }
       }
     }
-    if (!jacobian_u->allFinite()) return false;
+    if (!AllFinite(*jacobian_u)) return false;
   }
   return true;
 }
