@@ -357,20 +357,26 @@ TEST(SigmaStar, ShootingAgreesWithHarmonicBalanceAtLightDamping) {
 }
 
 TEST(SigmaStar, RetriesAStartThatStallsOnIntegratorNoise) {
-  // At rtol 1e-10 the noise is a hundred times the default's: the start at zeta = 0.001
-  // stalls (it still converged at 1e-11), and the retry at a tenth of the tolerances
-  // succeeds. Its sigma_star agrees with harmonic balance's to the looser integration's
-  // accuracy (measured 2.3e-9 relative).
-  TwoParameterOptions shooting;
-  shooting.method = PeriodicMethod::kShooting;
-  shooting.shooting.integrator.relative_tolerance = 1e-10;
-  shooting.shooting.integrator.absolute_tolerance = 1e-12;
-  const ContactLossBoundary s = HertzSigmaStar(0.001, shooting);
-  ASSERT_TRUE(s.ok()) << s.summary.BriefReport();
-  EXPECT_NE(s.summary.message.find("retried at rtol 1"), std::string::npos) << s.summary.message;
+  // With the integrator's noise ten to a hundred times the default's, the start at
+  // zeta = 0.001 sits on Newton's noise floor: whether it stalls there moves with rounding
+  // (measured: rtol 1e-10 stalled with Eigen's LU, converged with the small LU; 1e-9 stalled
+  // with both). A start that stalls is retried at a tenth of the tolerances, and every
+  // result agrees with harmonic balance's to the looser integration's accuracy (measured
+  // 3e-9 relative at most).
   const ContactLossBoundary hb = HertzSigmaStar(0.001);
   ASSERT_TRUE(hb.ok()) << hb.summary.BriefReport();
-  EXPECT_NEAR(s.sigma_star / hb.sigma_star, 1.0, 1e-8);
+  int retried = 0;
+  for (double rtol : {1e-9, 1e-10}) {
+    TwoParameterOptions shooting;
+    shooting.method = PeriodicMethod::kShooting;
+    shooting.shooting.integrator.relative_tolerance = rtol;
+    shooting.shooting.integrator.absolute_tolerance = 1e-2 * rtol;
+    const ContactLossBoundary s = HertzSigmaStar(0.001, shooting);
+    ASSERT_TRUE(s.ok()) << rtol << ": " << s.summary.BriefReport();
+    if (s.summary.message.find("retried at rtol 1") != std::string::npos) ++retried;
+    EXPECT_NEAR(s.sigma_star / hb.sigma_star, 1.0, 1e-8) << rtol;
+  }
+  EXPECT_GE(retried, 1);
 }
 
 TEST(SigmaStar, MapIsTheSameOnOneAndTwoThreads) {

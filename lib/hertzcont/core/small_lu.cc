@@ -13,6 +13,7 @@ __attribute__((target_clones("avx2", "default"))) bool SmallLu::compute(const Ma
   const int n = static_cast<int>(a.rows());
   lu_ = a;
   pivot_.resize(static_cast<size_t>(n));
+  inverse_diagonal_.resize(static_cast<size_t>(n));
   swaps_ = 0;
   double* m = lu_.data();
   for (int k = 0; k < n; ++k) {
@@ -33,12 +34,25 @@ __attribute__((target_clones("avx2", "default"))) bool SmallLu::compute(const Ma
       for (int j = 0; j < n; ++j) std::swap(m[k + static_cast<ptrdiff_t>(j) * n], m[p + static_cast<ptrdiff_t>(j) * n]);
     }
     const double inverse = 1.0 / col_k[k];
+    inverse_diagonal_[static_cast<size_t>(k)] = inverse;
     for (int i = k + 1; i < n; ++i) col_k[i] *= inverse;
-    for (int j = k + 1; j < n; ++j) {
-      double* col_j = m + static_cast<ptrdiff_t>(j) * n;
-      const double factor = col_j[k];
-      if (factor == 0.0) continue;
-      for (int i = k + 1; i < n; ++i) col_j[i] -= factor * col_k[i];
+    // Two columns per pass: the pivot column is loaded once for both.
+    const double* __restrict pivot_col = col_k;
+    int j = k + 1;
+    for (; j + 1 < n; j += 2) {
+      double* __restrict c0 = m + static_cast<ptrdiff_t>(j) * n;  // never column k
+      double* __restrict c1 = c0 + n;
+      const double f0 = c0[k], f1 = c1[k];
+      for (int i = k + 1; i < n; ++i) {
+        const double pivot_entry = pivot_col[i];
+        c0[i] -= f0 * pivot_entry;
+        c1[i] -= f1 * pivot_entry;
+      }
+    }
+    if (j < n) {
+      double* __restrict c0 = m + static_cast<ptrdiff_t>(j) * n;
+      const double f0 = c0[k];
+      for (int i = k + 1; i < n; ++i) c0[i] -= f0 * pivot_col[i];
     }
   }
   return true;
@@ -47,10 +61,12 @@ __attribute__((target_clones("avx2", "default"))) bool SmallLu::compute(const Ma
 __attribute__((target_clones("avx2", "default"))) void SmallLu::solve(const Vector& b, Vector* x) const {
   const int n = rows();
   if (x != &b) *x = b;  // sized once: no allocation after the first solve
-  double* y = x->data();
+  double* __restrict y = x->data();
   for (int k = 0; k < n; ++k) std::swap(y[k], y[pivot_[static_cast<size_t>(k)]]);
-  const double* m = lu_.data();
-  // L y = P b, then U x = y, both by columns (axpy down each column).
+  const double* __restrict m = lu_.data();
+  const double* __restrict inverse_diagonal = inverse_diagonal_.data();
+  // L y = P b, then U x = y, both by columns (axpy down each column). The solves are
+  // latency-bound at these sizes: no alias checks (restrict) and no division on the chain.
   for (int j = 0; j < n; ++j) {
     const double* col = m + static_cast<ptrdiff_t>(j) * n;
     const double yj = y[j];
@@ -59,8 +75,8 @@ __attribute__((target_clones("avx2", "default"))) void SmallLu::solve(const Vect
   }
   for (int j = n - 1; j >= 0; --j) {
     const double* col = m + static_cast<ptrdiff_t>(j) * n;
-    y[j] /= col[j];
-    const double yj = y[j];
+    const double yj = y[j] * inverse_diagonal[j];
+    y[j] = yj;
     for (int i = 0; i < j; ++i) y[i] -= yj * col[i];
   }
 }

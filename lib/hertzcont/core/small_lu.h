@@ -23,6 +23,7 @@ class SmallLu {
  private:
   Matrix lu_;              // L below the diagonal (unit diagonal implied), U on and above
   std::vector<int> pivot_;  // row k was swapped with row pivot_[k] at step k
+  std::vector<double> inverse_diagonal_;  // 1 / U(k, k)
   int swaps_ = 0;
 };
 
