@@ -358,15 +358,16 @@ TEST(SigmaStar, ShootingAgreesWithHarmonicBalanceAtLightDamping) {
 
 TEST(SigmaStar, RetriesAStartThatStallsOnIntegratorNoise) {
   // With the integrator's noise ten to a hundred times the default's, the start at
-  // zeta = 0.001 sits on Newton's noise floor: whether it stalls there moves with rounding
-  // (measured: rtol 1e-10 stalled with Eigen's LU, converged with the small LU; 1e-9 stalled
-  // with both). A start that stalls is retried at a tenth of the tolerances, and every
-  // result agrees with harmonic balance's to the looser integration's accuracy (measured
-  // 3e-9 relative at most).
+  // zeta = 0.001 sits on Newton's noise floor: which tolerance stalls there moves with any
+  // change of rounding (measured: rtol 1e-10 stalled, converged, then stalled again as the
+  // linear solver and the root finder changed). A start that stalls is retried at a tenth
+  // of the tolerances, and every result agrees with harmonic balance's to the looser
+  // integration's accuracy (measured 3e-9 relative at most; at rtol 1e-9 a start that did
+  // not stall converged at the floor, 4.7e-7 off, hence not that tolerance).
   const ContactLossBoundary hb = HertzSigmaStar(0.001);
   ASSERT_TRUE(hb.ok()) << hb.summary.BriefReport();
   int retried = 0;
-  for (double rtol : {1e-9, 1e-10}) {
+  for (double rtol : {1e-10, 1e-11}) {
     TwoParameterOptions shooting;
     shooting.method = PeriodicMethod::kShooting;
     shooting.shooting.integrator.relative_tolerance = rtol;

@@ -427,17 +427,26 @@ struct Segment {
   }
 };
 
-// Illinois false position for g(s) = 0 on [a, b] with g(a) g(b) < 0.
+// g(s) = 0 on [a, b] with g(a) g(b) < 0: the secant through the last two estimates while it
+// stays inside the bracket, else Illinois false position on the bracket. (Illinois alone
+// took two more corrections per fold on the benchmark curve: with one end of the bracket
+// stale it overshoots where the secant through two close estimates lands on the root.)
 template <typename G>
 bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance, double* root,
               double* bracket, double value_tolerance = 0.0) {
   int side = 0;
   double previous = INFINITY;
+  double s_older = a, g_older = ga, s_last = b, g_last = gb;  // the last two estimates
   for (int iteration = 0; iteration < 80; ++iteration) {
-    double s = (a * gb - b * ga) / (gb - ga);
+    double s = g_last != g_older ? s_last - g_last * (s_last - s_older) / (g_last - g_older) : NAN;
+    if (!(s > a && s < b)) s = (a * gb - b * ga) / (gb - ga);
     if (!(s > a && s < b)) s = 0.5 * (a + b);
     double gs;
     if (!g(s, &gs)) return false;
+    s_older = s_last;
+    g_older = g_last;
+    s_last = s;
+    g_last = gs;
     // g's own noise (the corrector's tolerance) can stall the estimates while the far end of
     // the bracket stays put: estimates that no longer move (far below the tolerance, since a
     // slowly converging sequence also takes small steps) are as good as it gets.
