@@ -29,6 +29,10 @@ struct HarmonicBalance::Work {
   int n = 0, m = 0, samples = 0;
   Matrix q, dq_dphi, v, f, df_dq, df_dv;  // n x N (df_*: n*n x N, row d*n + l)
   Vector qj;  // one sample's positions (MinGap)
+  // MinGap's Newton on the least gap: the series and its phase derivatives, the gaps and
+  // their gradient at one phase.
+  Vector jet_q, jet_dq, jet_d2q, gaps;
+  Matrix gap_gradient;
   ForceSampleScratch force_scratch;
   // Tabulated spectra of one (d, l) block of df/dq (re, im) and df/dv (vre, vim), -2H..2H.
   std::vector<double> re, im, vre, vim;
@@ -44,6 +48,9 @@ struct HarmonicBalance::Work {
     df_dq.resize(n * n, samples);
     df_dv.resize(n * n, samples);
     qj.resize(n);
+    jet_q.resize(n);
+    jet_dq.resize(n);
+    jet_d2q.resize(n);
     for (auto* table : {&re, &im, &vre, &vim}) table->resize(static_cast<size_t>(4 * harmonics + 1));
   }
 };
@@ -530,7 +537,7 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   for (int j = 0; j < samples_; ++j) variance += (w.f(0, j) - mean) * (w.f(0, j) - mean);
   s.mean_load = mean;
   s.ft_rms = std::sqrt(variance / samples_);
-  s.min_gap = MinGap(u);
+  s.min_gap = model_.num_contacts() > 0 ? MinGapOfSamples(u, nullptr, nullptr) : INFINITY;
   s.truncation_estimate = TruncationEstimate(u);
   return s;
 }
@@ -571,11 +578,18 @@ bool HarmonicBalance::LeastGapAt(const Vector& u, double /*omega*/, double /*sca
 double HarmonicBalance::MinGap(const Vector& u, double* phase, int* contact) const {
   if (model_.num_contacts() == 0) return INFINITY;
   SamplePositions(u);
+  return MinGapOfSamples(u, phase, contact);
+}
+
+// The least gap of the orbit whose positions w.q holds (sampled from u), the buffers the
+// work's: monitors and summaries ask at every point, and had allocated five vectors each.
+double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* contact) const {
   Work& w = *work_;
   const double spacing = 2.0 * std::numbers::pi / samples_;
   double min_gap = INFINITY;
-  Vector gap;
-  Matrix gradient;
+  Vector& gap = w.gaps;
+  Matrix& gradient = w.gap_gradient;
+  Vector &q = w.jet_q, &dq = w.jet_dq, &d2q = w.jet_d2q;
   for (int i = 0; i < model_.num_contacts(); ++i) {
     int best = 0;
     double best_gap = INFINITY;
@@ -589,7 +603,6 @@ double HarmonicBalance::MinGap(const Vector& u, double* phase, int* contact) con
     }
     // Newton on d gap / d phi = grad(gap) . q'(phi) = 0 along the series.
     double phi = best * spacing;
-    Vector q(n_), dq(n_), d2q(n_);
     const int m = 2 * harmonics_ + 1;
     for (int iteration = 0; iteration < 20; ++iteration) {
       for (int d = 0; d < n_; ++d) {

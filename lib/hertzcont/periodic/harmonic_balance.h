@@ -154,6 +154,7 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   // and the contact where it is reached.
   double MinGap(const Vector& u) const;
   double MinGap(const Vector& u, double* phase, int* contact) const;
+  double MinGapOfSamples(const Vector& u, double* phase, int* contact) const;
 
   const Oscillator& model_;
   HarmonicLoad load_;
