@@ -728,13 +728,15 @@ bool SolveAtFixedLambda(const ContinuationProblem& problem, double lambda, Vecto
                                       ", the problem " + std::to_string(n) + " unknowns");
   Vector residual(n), jacobian_lambda(n), delta(n);
   Matrix jacobian(n, n);
-  Eigen::PartialPivLU<Matrix> lu(n);
+  BorderedSolver lu;  // the same dense and sparse paths as the bordered systems
+  lu.sparse_above = options.sparse_above;
+  lu.sparse_density = options.sparse_density;
   NewtonMonitor monitor{options.newton_tolerance};
   for (int k = 0; k < 4 * options.max_newton_iterations; ++k) {
     if (!problem.Evaluate(*u, lambda, &residual, &jacobian, nullptr)) return false;
-    lu.compute(jacobian);
+    if (!lu.compute(jacobian)) return false;
     residual = -residual;
-    delta.noalias() = lu.solve(residual);
+    lu.solve(residual, &delta);
     *u += delta;
     if (iterations != nullptr) *iterations = k + 1;
     switch (monitor.Update(delta.lpNorm<Eigen::Infinity>())) {
@@ -792,7 +794,22 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
 
   Vector u = u0;
   int iterations = 0;
-  if (!SolveAtFixedLambda(problem, lambda0, &u, options, &iterations)) {
+  const bool solved = SolveAtFixedLambda(problem, lambda0, &u, options, &iterations);
+  // The start's discretisation is a guess (harmonic balance starts at 12 harmonics, and the
+  // benchmark curve's first orbit needs 6): adapted here, the first tangent and step are
+  // made at the right size instead of being carried over after the first step.
+  if (solved && problem.Adapt(u, lambda0)) {
+    ++summary.adaptations;
+    summary.newton_iterations += iterations;
+    u = problem.Remap(u);
+    ws.Resize(problem.num_unknowns());
+    if (!SolveAtFixedLambda(problem, lambda0, &u, options, &iterations)) {
+      return finish(ContinuationTermination::kInitialPointFailed,
+                    "Newton did not converge at lambda = " + FormatValue(lambda0) +
+                        " after refining the discretisation");
+    }
+  }
+  if (!solved) {
     // At a fold in lambda (a branch that has just been switched onto, a start next to the
     // turning point of a locus) Newton at fixed lambda is nearly singular and may wander, yet
     // the start may already be on the branch: accept it if its residual says so.
