@@ -30,6 +30,11 @@ add_library(hertzcont
   hertzcont/sweep/stepped_sine_sweep.cc
 )
 add_library(hertzcont::hertzcont ALIAS hertzcont)
+# The Hertz force's sample kernel takes square roots of clamped, non-negative compressions:
+# without errno to maintain, nor floating-point exception flags (nothing reads them), the
+# compiler vectorises them (hertz_contact.cc).
+set_source_files_properties(hertzcont/model/hertz_contact.cc PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;-fno-trapping-math")
 target_include_directories(hertzcont PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:include>)

@@ -51,34 +51,46 @@ void HertzContact::NaturalForce(const Vector& q, const Vector& v, Vector* f, Mat
   Force(q, v, open ? 1u : 0u, f, df_dq, df_dv);
 }
 
+namespace {
+
+// The force samples' kernel, one contiguous row: branch-free, so that the compiler
+// vectorises it, the square roots included (this file is compiled with -fno-math-errno and
+// -fno-trapping-math: the root's argument is clamped at zero, so errno could never be set,
+// and nothing reads the exception flags), and cloned for AVX2 at load time. Per sample as NaturalForce: open below zero compression, and at zero
+// compression when separating. (A per-sample branch around std::sqrt had kept the compiler
+// to one root at a time: 9 % of the benchmark curve's time.)
+__attribute__((target_clones("avx2", "default"))) void HertzForceKernel(
+    const double* __restrict q, const double* __restrict v, double* __restrict f,
+    double* __restrict stiffness, double* __restrict damping_out, long count, double damping) {
+  // Two loops rather than a test inside one: a conditional store would keep it scalar.
+  if (stiffness == nullptr) {
+    for (long j = 0; j < count; ++j) {
+      const double u = 1.0 + 2.0 * q[j] / 3.0;
+      const double compression = u > 0.0 ? u : 0.0;
+      const bool open = (u < 0.0) | ((u == 0.0) & (v[j] < 0.0));
+      f[j] = compression * std::sqrt(compression) + (open ? 0.0 : damping * v[j]);
+    }
+    return;
+  }
+  for (long j = 0; j < count; ++j) {
+    const double u = 1.0 + 2.0 * q[j] / 3.0;
+    const double compression = u > 0.0 ? u : 0.0;
+    const double root = std::sqrt(compression);
+    const bool open = (u < 0.0) | ((u == 0.0) & (v[j] < 0.0));
+    f[j] = compression * root + (open ? 0.0 : damping * v[j]);
+    stiffness[j] = root;
+    damping_out[j] = open ? 0.0 : damping;
+  }
+}
+
+}  // namespace
+
 void HertzContact::NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f,
                                        Matrix* df_dq, Matrix* df_dv,
                                        ForceSampleScratch* /*scratch*/) const {
-  // One row of samples, contiguous: whole-array passes, so that the square roots vectorise
-  // (a per-sample branch around std::sqrt keeps the compiler to one at a time; this was 9 %
-  // of the benchmark curve's time).
-  const Eigen::Index count = q.cols();
   const bool jacobians = df_dq != nullptr && df_dv != nullptr;
-  const double damping = 2.0 * zeta_;
-  const Eigen::Map<const Eigen::ArrayXd> qs(q.data(), count), vs(v.data(), count);
-  Eigen::Map<Eigen::ArrayXd> fs(f->data(), count);
-  fs = (1.0 + 2.0 * qs / 3.0).max(0.0);  // the compression, zero where open
-  if (jacobians) {
-    Eigen::Map<Eigen::ArrayXd> stiffness(df_dq->data(), count);
-    stiffness = fs.sqrt();
-    fs *= stiffness;
-  } else {
-    fs *= fs.sqrt();
-  }
-  double* force = f->data();
-  double* dv = jacobians ? df_dv->data() : nullptr;
-  for (Eigen::Index j = 0; j < count; ++j) {
-    // As NaturalForce: open below zero compression, and at zero compression when separating.
-    const double u = 1.0 + 2.0 * qs[j] / 3.0;
-    const bool open = u < 0.0 || (u == 0.0 && vs[j] < 0.0);
-    force[j] += open ? 0.0 : damping * vs[j];
-    if (dv != nullptr) dv[j] = open ? 0.0 : damping;
-  }
+  HertzForceKernel(q.data(), v.data(), f->data(), jacobians ? df_dq->data() : nullptr,
+                   jacobians ? df_dv->data() : nullptr, static_cast<long>(q.cols()), 2.0 * zeta_);
 }
 
 bool HertzContact::PowerLaw(ContactState s, PowerLawForce* law) const {
