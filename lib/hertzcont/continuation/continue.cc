@@ -92,7 +92,7 @@ struct BorderedSolver {
 // the Newton loop), and the provenance of the factorisation they hold.
 struct Workspace {
   int n = -1;
-  Vector residual, jacobian_lambda, rhs, unit, delta, y_trial;
+  Vector u, residual, jacobian_lambda, rhs, unit, delta;
   Matrix jacobian, bordered;
   BorderedSolver lu;
   int evaluations = 0, factorisations = 0;
@@ -115,13 +115,13 @@ struct Workspace {
     history = 0;
     if (size == n) return;
     n = size;
+    u.resize(n);
     residual.resize(n);
     jacobian_lambda.resize(n);
     jacobian.resize(n, n);
     rhs.resize(n + 1);
     unit.resize(n + 1);
     delta.resize(n + 1);
-    y_trial.resize(n + 1);
     bordered.resize(n + 1, n + 1);
     if (n + 1 > BorderedSolver::kSmallLuMax) lu.dense = Eigen::PartialPivLU<Matrix>(n + 1);
     steps.resize(n + 1, 16);
@@ -163,7 +163,8 @@ struct NewtonMonitor {
 bool Evaluate(const ContinuationProblem& problem, Workspace& ws, const Vector& y) {
   ++ws.evaluations;
   const int n = ws.n;
-  return problem.Evaluate(y.head(n), y[n], &ws.residual, &ws.jacobian, &ws.jacobian_lambda) &&
+  ws.u = y.head(n);  // a Vector: passing the block itself would copy it into a temporary
+  return problem.Evaluate(ws.u, y[n], &ws.residual, &ws.jacobian, &ws.jacobian_lambda) &&
          AllFinite(ws.residual) && AllFinite(ws.jacobian_lambda);
 }
 
@@ -276,7 +277,8 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
       ++factorisations;
     } else {
       ++ws.evaluations;
-      if (!problem.Evaluate(y->head(n), (*y)[n], &ws.residual, nullptr, nullptr) ||
+      ws.u = y->head(n);
+      if (!problem.Evaluate(ws.u, (*y)[n], &ws.residual, nullptr, nullptr) ||
           !AllFinite(ws.residual)) {
         return false;
       }
@@ -413,6 +415,13 @@ struct Segment {
     const double x = s / s_end, x2 = x * x, x3 = x2 * x;
     return (2 * x3 - 3 * x2 + 1) * ya + (x3 - 2 * x2 + x) * s_end * ta +
            (-2 * x3 + 3 * x2) * (*yb) + (x3 - x2) * s_end * (*tb);
+  }
+  // Its component i alone (the boundary's bisection asks for lambda sixty times).
+  double PredictorAt(double s, Eigen::Index i) const {
+    if (yb == nullptr || s_end <= 0.0) return ya[i] + s * ta[i];
+    const double x = s / s_end, x2 = x * x, x3 = x2 * x;
+    return (2 * x3 - 3 * x2 + 1) * ya[i] + (x3 - 2 * x2 + x) * s_end * ta[i] +
+           (-2 * x3 + 3 * x2) * (*yb)[i] + (x3 - x2) * s_end * (*tb)[i];
   }
 
   bool At(double s, Vector* y, Vector* t, int* orientation = nullptr,
@@ -789,7 +798,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     summary.factorisations += ws.factorisations;
     summary.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return branch;
+    return std::move(branch);  // every call is a return: no copy of the points
   };
 
   Vector u = u0;
@@ -891,7 +900,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       double lo = 0.0, hi = h;
       for (int i = 0; i < 60; ++i) {
         const double mid = 0.5 * (lo + hi);
-        ((segment.Predictor(mid)[ws.n] - bound) * (y[ws.n] - bound) > 0.0 ? lo : hi) = mid;
+        ((segment.PredictorAt(mid, ws.n) - bound) * (y[ws.n] - bound) > 0.0 ? lo : hi) = mid;
       }
       const double s_bound = 0.5 * (lo + hi);
       Vector pred = segment.Predictor(s_bound);
