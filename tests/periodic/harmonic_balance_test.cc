@@ -172,6 +172,71 @@ TEST(HarmonicBalance, SparseAndDenseBorderedSolvesTraceTheSameChainBranch) {
   }
 }
 
+// The Hertz contact without its affine-gap declaration: harmonic balance then finds the least
+// gap through the model's Gaps at every sample, the generic path.
+class OpaqueGapHertz final : public Oscillator {
+ public:
+  explicit OpaqueGapHertz(double zeta) : hertz_(zeta) {}
+  int num_dofs() const override { return 1; }
+  Matrix MassMatrix() const override { return hertz_.MassMatrix(); }
+  void Force(const Vector& q, const Vector& v, ContactState s, Vector* f, Matrix* dq,
+             Matrix* dv) const override {
+    hertz_.Force(q, v, s, f, dq, dv);
+  }
+  int num_contacts() const override { return 1; }
+  void Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const override {
+    hertz_.Gaps(q, gap, dgap_dq);
+  }
+  void NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f, Matrix* df_dq,
+                           Matrix* df_dv, ForceSampleScratch* scratch) const override {
+    hertz_.NaturalForceSamples(q, v, f, df_dq, df_dv, scratch);
+  }
+
+ private:
+  HertzContact hertz_;
+};
+
+TEST(HarmonicBalance, AffineGapsGiveTheSameLeastGapAsTheGenericPath) {
+  // Along the benchmark curve (contact kept, its least gap down to 0.03) and a curve that
+  // loses contact: the least gap on the combined series equals the generic path's, which
+  // asks the model at every sample and along the Newton iteration, to rounding; and it lies
+  // at or below the least of 4096 evaluations of the series (by at most the grid's error,
+  // q'' (pi / 4096)^2 / 2 < 1e-6).
+  for (const double sigma : {0.013, 0.0255}) {
+    FrequencyResponseOptions options;
+    options.omega_min = 0.9;
+    options.omega_max = 1.0;
+    options.stability = false;
+    const FrequencyResponse r = HertzFrequencyResponse(sigma, 0.005, options);
+    ASSERT_TRUE(r.ok()) << r.BriefReport();
+    const HertzContact affine_model(0.005);
+    const OpaqueGapHertz opaque_model(0.005);
+    HarmonicBalance affine(affine_model, HertzContact::Load(sigma, 0.0));
+    HarmonicBalance opaque(opaque_model, HertzContact::Load(sigma, 0.0));
+    int losses = 0;
+    for (const ResponsePoint& p : r.points) {
+      const int h = (static_cast<int>(p.harmonics.size()) - 1) / 2;
+      affine.SetHarmonics(h);
+      opaque.SetHarmonics(h);
+      const double a = affine.Summarize(p.harmonics, p.omega).min_gap;
+      const double o = opaque.Summarize(p.harmonics, p.omega).min_gap;
+      EXPECT_NEAR(a, o, 1e-14) << sigma << " " << p.omega;
+      Vector monitors;
+      affine.Monitors(p.harmonics, p.omega, &monitors);
+      EXPECT_EQ(monitors[0], a);
+      double grid = INFINITY;
+      for (int j = 0; j < 4096; ++j) {
+        grid = std::min(grid, affine.SeriesValue(p.harmonics, 0, 2.0 * std::numbers::pi * j / 4096));
+      }
+      grid = 1.0 + 2.0 * grid / 3.0;
+      EXPECT_LE(a, grid + 1e-15);
+      EXPECT_GE(a, grid - 1e-6);
+      losses += a < 0.0;
+    }
+    EXPECT_EQ(losses > 0, sigma > 0.02) << sigma;
+  }
+}
+
 TEST(HarmonicBalance, LinearOscillatorIsExact) {
   // x'' + 2 zeta x' + x = A cos(omega tau): the one-harmonic closed form, to rounding.
   const double zeta = 0.05, amplitude = 0.1, omega = 0.9;

@@ -110,6 +110,12 @@ void HertzContact::Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const {
   }
 }
 
+bool HertzContact::AffineGaps(Vector* offset, Matrix* gradient) const {
+  *offset = Vector::Constant(1, 1.0);  // 1 + 2 eta / 3, as Gaps
+  *gradient = Matrix::Constant(1, 1, 2.0 / 3.0);
+  return true;
+}
+
 double HertzContact::ContactLoad(double eta, double eta_dot) const {
   return eta > kContactLossEta ? ElasticForce(eta) + 2.0 * zeta_ * eta_dot : 0.0;
 }

@@ -54,6 +54,10 @@ class Oscillator {
   virtual int num_contacts() const { return 0; }
   /// Gap functions (dimensionless), one per contact; gradient rows when non-null.
   virtual void Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const;
+  /// True, with both filled, when the gaps are affine in q: gap(q) = offset + gradient q
+  /// (num_contacts x num_dofs). Harmonic balance then finds an orbit's least gap on one
+  /// combined Fourier series, without a call per time sample.
+  virtual bool AffineGaps(Vector* /*offset*/, Matrix* /*gradient*/) const { return false; }
   /// True when f vanishes identically in state s: the motion M q'' = g(tau) is then integrated
   /// in closed form (free flight) instead of numerically.
   virtual bool IsForceFree(ContactState /*s*/) const { return false; }

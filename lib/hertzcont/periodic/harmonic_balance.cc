@@ -33,6 +33,7 @@ struct HarmonicBalance::Work {
   // their gradient at one phase.
   Vector jet_q, jet_dq, jet_d2q, gaps;
   Matrix gap_gradient;
+  Vector gap_series;  // an affine gap's Fourier coefficients (MinGap)
   ForceSampleScratch force_scratch;
   // Tabulated spectra of one (d, l) block of df/dq (re, im) and df/dv (vre, vim), -2H..2H.
   std::vector<double> re, im, vre, vim;
@@ -51,6 +52,7 @@ struct HarmonicBalance::Work {
     jet_q.resize(n);
     jet_dq.resize(n);
     jet_d2q.resize(n);
+    gap_series.resize(m);
     for (auto* table : {&re, &im, &vre, &vim}) table->resize(static_cast<size_t>(4 * harmonics + 1));
   }
 };
@@ -80,6 +82,9 @@ HarmonicBalance::HarmonicBalance(const Oscillator& model, const HarmonicLoad& lo
       n_(model.num_dofs()),
       work_(std::make_unique<Work>()) {
   RequireValid(options, "HarmonicBalanceOptions");
+  affine_gaps_ = model.num_contacts() > 0 && model.AffineGaps(&gap_offset_, &gap_gradient_) &&
+                 gap_offset_.size() == model.num_contacts() &&
+                 gap_gradient_.rows() == model.num_contacts() && gap_gradient_.cols() == n_;
   RequireArgument(load.mean.size() == n_ && load.amplitude.size() == n_,
                   "HarmonicBalance: the load does not match the model's degrees of freedom");
   RequireArgument(parameter != Parameter::kForcingScale || load.omega > 0.0,
@@ -587,6 +592,43 @@ double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* con
   Work& w = *work_;
   const double spacing = 2.0 * std::numbers::pi / samples_;
   double min_gap = INFINITY;
+  if (affine_gaps_) {
+    // gap_i(q(phi)) = offset_i + sum_d G_id q_d(phi) is itself a Fourier series: its least
+    // sample, then Newton on its derivative, as below, with no model call per sample.
+    const int m = 2 * harmonics_ + 1;
+    for (int i = 0; i < model_.num_contacts(); ++i) {
+      w.gap_series.setZero();
+      for (int d = 0; d < n_; ++d) w.gap_series += gap_gradient_(i, d) * u.segment(d * m, m);
+      w.gap_series[0] += gap_offset_[i];
+      int best = 0;
+      double best_gap = INFINITY;
+      for (int j = 0; j < samples_; ++j) {
+        double value = gap_offset_[i];
+        for (int d = 0; d < n_; ++d) value += gap_gradient_(i, d) * w.q(d, j);
+        if (value < best_gap) {
+          best_gap = value;
+          best = j;
+        }
+      }
+      double phi = best * spacing;
+      double jet[3];
+      for (int iteration = 0; iteration < 20; ++iteration) {
+        SeriesJet(w.gap_series.data(), harmonics_, phi, jet);
+        if (jet[2] <= 0.0) break;
+        const double step = jet[1] / jet[2];
+        phi -= step;
+        if (std::abs(phi - best * spacing) > 1.5 * spacing || std::abs(step) < 1e-15) break;
+      }
+      SeriesJet(w.gap_series.data(), harmonics_, phi, jet);
+      const double located = std::min(jet[0], best_gap);
+      if (located < min_gap) {
+        min_gap = located;
+        if (phase != nullptr) *phase = jet[0] <= best_gap ? phi : best * spacing;
+        if (contact != nullptr) *contact = i;
+      }
+    }
+    return min_gap;
+  }
   Vector& gap = w.gaps;
   Matrix& gradient = w.gap_gradient;
   Vector &q = w.jet_q, &dq = w.jet_dq, &d2q = w.jet_d2q;

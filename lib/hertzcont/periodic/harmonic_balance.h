@@ -164,6 +164,10 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   Matrix mass_;
   int harmonics_ = 0;
   int samples_ = 0;
+  // Gaps affine in q (Oscillator::AffineGaps): offset + gradient q.
+  bool affine_gaps_ = false;
+  Vector gap_offset_;
+  Matrix gap_gradient_;
   std::map<int, std::unique_ptr<RealFft>> ffts_;  // one per N used; planned outside Evaluate
   // Exponents by exact (u, lambda): a point's monitors and its reported multipliers would
   // otherwise solve the same Hill problem twice. (The model must not change under it: the
