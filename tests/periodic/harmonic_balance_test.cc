@@ -223,7 +223,7 @@ TEST(HarmonicBalance, AffineGapsGiveTheSameLeastGapAsTheGenericPath) {
       EXPECT_NEAR(a, o, 1e-14) << sigma << " " << p.omega;
       Vector monitors;
       affine.Monitors(p.harmonics, p.omega, &monitors);
-      EXPECT_EQ(monitors[0], a);
+      EXPECT_NEAR(monitors[0], a, 1e-14);  // the monitor locates it on the series itself
       double grid = INFINITY;
       for (int j = 0; j < 4096; ++j) {
         grid = std::min(grid, affine.SeriesValue(p.harmonics, 0, 2.0 * std::numbers::pi * j / 4096));

@@ -542,7 +542,17 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   for (int j = 0; j < samples_; ++j) variance += (w.f(0, j) - mean) * (w.f(0, j) - mean);
   s.mean_load = mean;
   s.ft_rms = std::sqrt(variance / samples_);
-  s.min_gap = model_.num_contacts() > 0 ? MinGapOfSamples(u, nullptr, nullptr) : INFINITY;
+  if (affine_gaps_ && n_ == 1) {
+    // One degree of freedom and gaps affine in it: each gap is least where q is least (or,
+    // for a negative gradient, greatest), both just located.
+    s.min_gap = INFINITY;
+    for (int i = 0; i < model_.num_contacts(); ++i) {
+      const double g = gap_gradient_(i, 0);
+      s.min_gap = std::min(s.min_gap, gap_offset_[i] + g * (g >= 0.0 ? s.eta_min : s.eta_max));
+    }
+  } else {
+    s.min_gap = model_.num_contacts() > 0 ? MinGapOfSamples(u, nullptr, nullptr) : INFINITY;
+  }
   s.truncation_estimate = TruncationEstimate(u);
   return s;
 }
