@@ -34,6 +34,24 @@ TEST(SmallLu, SolvesAndDeterminantsMatchEigen) {
   }
 }
 
+TEST(SmallLu, InPlaceFactorsAsTheCopy) {
+  std::srand(11);
+  SmallLu copy, in_place;
+  for (int n : {5, 17, 5}) {  // a size change in between: the swapped buffer is resized
+    const Matrix a = Matrix::Random(n, n) + n * Matrix::Identity(n, n);
+    Matrix taken = a;
+    ASSERT_TRUE(copy.compute(a));
+    ASSERT_TRUE(in_place.ComputeInPlace(&taken));
+    EXPECT_EQ(taken.rows(), n);
+    EXPECT_EQ(taken.cols(), n);
+    const Vector b = Vector::Random(n);
+    Vector x, y;
+    copy.solve(b, &x);
+    in_place.solve(b, &y);
+    EXPECT_EQ((x - y).lpNorm<Eigen::Infinity>(), 0.0) << n;
+  }
+}
+
 // A zero leading entry needs the row swap; the swap count sets the determinant's sign.
 TEST(SmallLu, PivotsAndCountsSwaps) {
   Matrix a(3, 3);

@@ -44,12 +44,15 @@ struct BorderedSolver {
   // mutable: Eigen 3.4's SparseLU determinant queries are not const.
   mutable Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> sparse;
 
-  bool compute(const Matrix& m) {
+  // Factorises *m, whose entries it may take over (they are unspecified afterwards; its size
+  // is kept): the small LU factors in place instead of copying the matrix first.
+  bool compute(Matrix* matrix_in) {
+    const Matrix& m = *matrix_in;
     use_sparse = sparse_above > 0 && m.rows() > sparse_above &&
                  static_cast<double>((m.array() != 0.0).count()) <
                      sparse_density * static_cast<double>(m.size());
     use_small = !use_sparse && m.rows() <= kSmallLuMax;
-    if (use_small) return small.compute(m);
+    if (use_small) return small.ComputeInPlace(matrix_in);
     if (!use_sparse) {
       dense.compute(m);
       return true;
@@ -182,7 +185,7 @@ bool Factorise(const ContinuationProblem& problem, Workspace& ws, const Vector& 
   if (!Evaluate(problem, ws, y)) return false;
   FillBordered(ws, border);
   ++ws.factorisations;
-  if (!ws.lu.compute(ws.bordered)) return false;
+  if (!ws.lu.compute(&ws.bordered)) return false;
   ws.factored = true;
   ws.border = border;
   ws.null_known = false;
@@ -743,7 +746,7 @@ bool SolveAtFixedLambda(const ContinuationProblem& problem, double lambda, Vecto
   NewtonMonitor monitor{options.newton_tolerance};
   for (int k = 0; k < 4 * options.max_newton_iterations; ++k) {
     if (!problem.Evaluate(*u, lambda, &residual, &jacobian, nullptr)) return false;
-    if (!lu.compute(jacobian)) return false;
+    if (!lu.compute(&jacobian)) return false;
     residual = -residual;
     lu.solve(residual, &delta);
     *u += delta;

@@ -9,9 +9,20 @@ namespace hertzcont {
 // Right-looking elimination, column by column: every inner loop runs down a contiguous
 // column (Eigen is column-major), so the compiler vectorises the rank-one updates. Row swaps
 // go across the whole matrix, so that solve() applies the permutation once, up front.
-__attribute__((target_clones("avx2", "default"))) bool SmallLu::compute(const Matrix& a) {
-  const int n = static_cast<int>(a.rows());
+bool SmallLu::compute(const Matrix& a) {
   lu_ = a;
+  return Factor();
+}
+
+bool SmallLu::ComputeInPlace(Matrix* a) {
+  lu_.swap(*a);  // O(1): the two buffers change hands
+  const bool ok = Factor();
+  a->resize(lu_.rows(), lu_.cols());  // allocates only when the old buffer had another size
+  return ok;
+}
+
+__attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
+  const int n = static_cast<int>(lu_.rows());
   pivot_.resize(static_cast<size_t>(n));
   inverse_diagonal_.resize(static_cast<size_t>(n));
   swaps_ = 0;

@@ -14,6 +14,9 @@ class SmallLu {
   /// Factorises a (square) as P a = L U; false when a pivot is zero or not finite (the
   /// factors are then unusable).
   bool compute(const Matrix& a);
+  /// The same, taking over *a's storage instead of copying it: *a keeps its size, its
+  /// entries are unspecified afterwards.
+  bool ComputeInPlace(Matrix* a);
   /// x = a^-1 b, into *x (which may be b itself).
   void solve(const Vector& b, Vector* x) const;
   /// The sign of det(a) (0 if singular) and log |det(a)|.
@@ -21,6 +24,7 @@ class SmallLu {
   int rows() const { return static_cast<int>(lu_.rows()); }
 
  private:
+  bool Factor();  // lu_ in place
   Matrix lu_;              // L below the diagonal (unit diagonal implied), U on and above
   std::vector<int> pivot_;  // row k was swapped with row pivot_[k] at step k
   std::vector<double> inverse_diagonal_;  // 1 / U(k, k)
