@@ -29,7 +29,7 @@ const char* TerminationName(ContinuationTermination t) {
 }
 
 // The bordered matrix's factorisation: dense partial-pivot LU (our unblocked one up to
-// kSmallLuMax unknowns, where it is 1.3-2x faster than Eigen's blocked one; Eigen's above), or
+// kSmallLuMax unknowns, where it is 1.5-2x faster than Eigen's blocked one; Eigen's above), or
 // sparse LU (COLAMD ordering) for large systems that are mostly zeros (e.g. harmonic balance of
 // a chain, whose dofs couple only to their neighbours). All give solves and the determinant's
 // sign and log-magnitude.
@@ -441,8 +441,8 @@ struct Segment {
 
 // g(s) = 0 on [a, b] with g(a) g(b) < 0: the secant through the last two estimates while it
 // stays inside the bracket, else Illinois false position on the bracket. (Illinois alone
-// took two more corrections per fold on the benchmark curve: with one end of the bracket
-// stale it overshoots where the secant through two close estimates lands on the root.)
+// took one correction more at the benchmark curve's upper fold: with one end of the bracket
+// stale it overshot, where the secant through the two latest estimates lands on the root.)
 template <typename G>
 bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance, double* root,
               double* bracket, double value_tolerance = 0.0) {

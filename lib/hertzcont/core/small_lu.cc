@@ -6,9 +6,6 @@
 
 namespace hertzcont {
 
-// Right-looking elimination, column by column: every inner loop runs down a contiguous
-// column (Eigen is column-major), so the compiler vectorises the rank-one updates. Row swaps
-// go across the whole matrix, so that solve() applies the permutation once, up front.
 bool SmallLu::compute(const Matrix& a) {
   lu_ = a;
   return Factor();
@@ -21,6 +18,9 @@ bool SmallLu::ComputeInPlace(Matrix* a) {
   return ok;
 }
 
+// Right-looking elimination, column by column: every inner loop runs down a contiguous
+// column (Eigen is column-major), so the compiler vectorises the rank-one updates. Row swaps
+// go across the whole matrix, so that solve() applies the permutation once, up front.
 __attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
   const int n = static_cast<int>(lu_.rows());
   pivot_.resize(static_cast<size_t>(n));

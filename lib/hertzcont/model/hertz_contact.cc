@@ -56,9 +56,10 @@ namespace {
 // The force samples' kernel, one contiguous row: branch-free, so that the compiler
 // vectorises it, the square roots included (this file is compiled with -fno-math-errno and
 // -fno-trapping-math: the root's argument is clamped at zero, so errno could never be set,
-// and nothing reads the exception flags), and cloned for AVX2 at load time. Per sample as NaturalForce: open below zero compression, and at zero
-// compression when separating. (A per-sample branch around std::sqrt had kept the compiler
-// to one root at a time: 9 % of the benchmark curve's time.)
+// and nothing reads the exception flags), and cloned for AVX2 at load time. Per sample as
+// NaturalForce: open below zero compression, and at zero compression when separating. (A
+// per-sample branch around std::sqrt had kept the compiler to one root at a time: 9 % of
+// the benchmark curve's time.)
 __attribute__((target_clones("avx2", "default"))) void HertzForceKernel(
     const double* __restrict q, const double* __restrict v, double* __restrict f,
     double* __restrict stiffness, double* __restrict damping_out, long count, double damping) {

@@ -596,8 +596,8 @@ double HarmonicBalance::MinGap(const Vector& u, double* phase, int* contact) con
   return MinGapOfSamples(u, phase, contact);
 }
 
-// The least gap of the orbit whose positions w.q holds (sampled from u), the buffers the
-// work's: monitors and summaries ask at every point, and had allocated five vectors each.
+// The least gap of the orbit whose positions w.q holds (sampled from u), in the work's
+// buffers: monitors and summaries ask at every point, and had allocated five vectors each.
 double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* contact) const {
   Work& w = *work_;
   const double spacing = 2.0 * std::numbers::pi / samples_;
