@@ -180,6 +180,26 @@ bool HarmonicBalance::EvaluateAt(const Vector& u, double omega, double scale, Ve
   return true;
 }
 
+namespace {
+
+// Rows 1..h of the Jacobian's columns A(c) and B(c) (see EvaluateParts). The tables are
+// Hermitian, Im S_(-i) = -Im S_i exactly: with c - k written as -(k - c) every access runs
+// forward in k (the same numbers: a + (-b) is a - b), and with restrict pointers in a
+// function of its own the compiler vectorises the loop.
+__attribute__((target_clones("avx2", "default"))) void FillColumnPair(
+    double* __restrict ca, double* __restrict cb, const double* __restrict sr,
+    const double* __restrict si, const double* __restrict vr, const double* __restrict vi,
+    int c, int h, double wc) {
+  for (int k = 1; k <= h; ++k) {
+    ca[2 * k - 1] = sr[k - c] + sr[k + c] + wc * (vi[k + c] - vi[k - c]);
+    ca[2 * k] = -si[k + c] - si[k - c] - wc * (vr[k - c] - vr[k + c]);
+    cb[2 * k - 1] = -si[k + c] + si[k - c] + wc * (vr[k - c] + vr[k + c]);
+    cb[2 * k] = sr[k - c] - sr[k + c] - wc * (vi[k + c] + vi[k - c]);
+  }
+}
+
+}  // namespace
+
 bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
                                     Vector* residual, Matrix* jacobian_u, Vector* d_omega,
                                     Vector* d_scale, Matrix* velocity_jacobian,
@@ -270,14 +290,18 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
     const auto tabulate = [&](const Matrix& samples_of_s, int row, double* re, double* im) {
       for (int j = 0; j < n_samples; ++j) real[static_cast<size_t>(j)] = samples_of_s(row, j);
       fft.Forward();
-      for (int index = -span; index <= span; ++index) {
-        int mm = index % n_samples;
-        if (mm < 0) mm += n_samples;
+      // 2H < N (at least 3 samples per harmonic), so index i needs no reduction mod N, and
+      // -i is i's conjugate (no integer division per entry: it had been a tenth of a
+      // Jacobian at H = 33).
+      re[span] = spectrum[0].real() * inv_n;
+      im[span] = spectrum[0].imag() * inv_n;
+      for (int index = 1; index <= span; ++index) {
         const std::complex<double> value =
-            mm <= n_samples / 2 ? spectrum[static_cast<size_t>(mm)]
-                                : std::conj(spectrum[static_cast<size_t>(n_samples - mm)]);
-        re[index + span] = value.real() * inv_n;
-        im[index + span] = value.imag() * inv_n;
+            index <= n_samples / 2 ? spectrum[static_cast<size_t>(index)]
+                                   : std::conj(spectrum[static_cast<size_t>(n_samples - index)]);
+        re[span + index] = re[span - index] = value.real() * inv_n;
+        im[span + index] = value.imag() * inv_n;
+        im[span - index] = -im[span + index];
       }
     };
     for (int d = 0; d < n_; ++d) {
@@ -306,12 +330,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
           const double wc = omega * c;
           ca[0] = sr[c] + wc * vi[c];
           cb[0] = -si[c] + wc * vr[c];
-          for (int k = 1; k <= h; ++k) {
-            ca[A(k)] = sr[k - c] + sr[k + c] + wc * (vi[k + c] + vi[c - k]);
-            ca[B(k)] = -si[k + c] - si[k - c] - wc * (vr[k - c] - vr[k + c]);
-            cb[A(k)] = -si[k + c] - si[c - k] + wc * (vr[k - c] + vr[k + c]);
-            cb[B(k)] = sr[k - c] - sr[k + c] - wc * (vi[k + c] + vi[k - c]);
-          }
+          FillColumnPair(ca, cb, sr, si, vr, vi, c, h, wc);
           ca[A(c)] -= omega * omega * c * c * mass;
           cb[B(c)] -= omega * omega * c * c * mass;
         }
