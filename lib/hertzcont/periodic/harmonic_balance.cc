@@ -17,6 +17,12 @@ int SamplesFor(int harmonics, int per_harmonic) {
   return n;
 }
 
+// Newton on the series' derivative stops after a step below this: it converges
+// quadratically, so the phase is then within ~1e-18 and the extremum's value, stationary in
+// the phase, exact to rounding (a stop at 1e-15 had cost one or two more series evaluations
+// per extremum, at every point's monitor and summary).
+constexpr double kExtremumPhaseStep = 1e-9;
+
 // Index of the coefficient: c0 -> 0, a_k -> 2k - 1, b_k -> 2k.
 inline int A(int k) { return 2 * k - 1; }
 inline int B(int k) { return 2 * k; }
@@ -505,7 +511,7 @@ double HarmonicBalance::Refine(const Vector& u, int dof, double phi, int directi
     const double step = d1 / d2;
     phi -= step;
     if (std::abs(phi - start) > 1.5 * spacing) return sample_value;
-    if (std::abs(step) < 1e-15) break;
+    if (std::abs(step) < kExtremumPhaseStep) break;
   }
   const double refined = SeriesValue(u, dof, phi);
   return direction > 0 ? std::max(refined, sample_value) : std::min(refined, sample_value);
@@ -646,7 +652,7 @@ double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* con
         if (jet[2] <= 0.0) break;
         const double step = jet[1] / jet[2];
         phi -= step;
-        if (std::abs(phi - best * spacing) > 1.5 * spacing || std::abs(step) < 1e-15) break;
+        if (std::abs(phi - best * spacing) > 1.5 * spacing || std::abs(step) < kExtremumPhaseStep) break;
       }
       SeriesJet(w.gap_series.data(), harmonics_, phi, jet);
       const double located = std::min(jet[0], best_gap);
@@ -688,7 +694,7 @@ double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* con
       if (d2 <= 0.0) break;
       const double step = d1 / d2;
       phi -= step;
-      if (std::abs(phi - best * spacing) > 1.5 * spacing || std::abs(step) < 1e-15) break;
+      if (std::abs(phi - best * spacing) > 1.5 * spacing || std::abs(step) < kExtremumPhaseStep) break;
     }
     for (int d = 0; d < n_; ++d) q[d] = SeriesValue(u, d, phi);
     model_.Gaps(q, &gap, nullptr);
