@@ -849,7 +849,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
   }
 
   double h = LambdaLimitedStep(options, t, options.initial_step);
-  Vector y_new, t_new;
+  Vector y_new, t_new, predictor;
   // The stall guard's window: per accepted point, its step and the rejections before it.
   std::deque<std::pair<double, int>> recent;
   int rejected_since_point = 0;
@@ -857,7 +857,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     if (static_cast<int>(branch.points.size()) >= options.max_points) {
       return finish(ContinuationTermination::kMaxPoints, "");
     }
-    const Vector predictor = y + h * t;
+    predictor = y + h * t;  // into the loop's buffer (sized once per discretisation)
     // The corrected point is rejected below if it lies further than max_corrector_distance h
     // from the predictor; a corrector that wanders twice as far gives up early (past the
     // benchmark curve's upper fold Newton went on to a point 0.2 away in lambda from a
@@ -1007,7 +1007,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     }
     y_new = Stack(point.u, point.lambda);
     t_new = point.tangent;
-    branch.points.push_back(point);
+    branch.points.push_back(std::move(point));
     y = y_new;
     t = t_new;
     if (observer != nullptr &&
@@ -1033,7 +1033,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
                       "the last " + std::to_string(options.stall_points) + " points came after " +
                           std::to_string(rejections) + " failed steps and advanced only " +
                           FormatValue(advance) + " in arclength, to lambda = " +
-                          FormatValue(point.lambda));
+                          FormatValue(y[ws.n]));
       }
     }
     rejected_since_point = 0;
