@@ -42,7 +42,9 @@ __attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
     if (!(largest > 0.0) || !std::isfinite(largest)) return false;
     if (p != k) {
       ++swaps_;
-      for (int j = 0; j < n; ++j) std::swap(m[k + static_cast<ptrdiff_t>(j) * n], m[p + static_cast<ptrdiff_t>(j) * n]);
+      for (ptrdiff_t offset = 0; offset < static_cast<ptrdiff_t>(n) * n; offset += n) {
+        std::swap(m[k + offset], m[p + offset]);
+      }
     }
     const double inverse = 1.0 / col_k[k];
     inverse_diagonal_[static_cast<size_t>(k)] = inverse;
@@ -69,7 +71,8 @@ __attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
   return true;
 }
 
-__attribute__((target_clones("avx2", "default"))) void SmallLu::solve(const Vector& b, Vector* x) const {
+__attribute__((target_clones("avx2", "default"))) void SmallLu::solve(const Vector& b,
+                                                                       Vector* x) const {
   const int n = rows();
   if (x != &b) *x = b;  // sized once: no allocation after the first solve
   double* __restrict y = x->data();

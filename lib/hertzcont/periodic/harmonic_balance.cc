@@ -652,7 +652,10 @@ double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* con
         if (jet[2] <= 0.0) break;
         const double step = jet[1] / jet[2];
         phi -= step;
-        if (std::abs(phi - best * spacing) > 1.5 * spacing || std::abs(step) < kExtremumPhaseStep) break;
+        if (std::abs(phi - best * spacing) > 1.5 * spacing ||
+            std::abs(step) < kExtremumPhaseStep) {
+          break;
+        }
       }
       SeriesJet(w.gap_series.data(), harmonics_, phi, jet);
       const double located = std::min(jet[0], best_gap);
@@ -694,7 +697,10 @@ double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* con
       if (d2 <= 0.0) break;
       const double step = d1 / d2;
       phi -= step;
-      if (std::abs(phi - best * spacing) > 1.5 * spacing || std::abs(step) < kExtremumPhaseStep) break;
+      if (std::abs(phi - best * spacing) > 1.5 * spacing ||
+          std::abs(step) < kExtremumPhaseStep) {
+        break;
+      }
     }
     for (int d = 0; d < n_; ++d) q[d] = SeriesValue(u, d, phi);
     model_.Gaps(q, &gap, nullptr);
