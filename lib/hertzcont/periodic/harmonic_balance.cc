@@ -626,88 +626,72 @@ double HarmonicBalance::MinGap(const Vector& u, double* phase, int* contact) con
 double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* contact) const {
   Work& w = *work_;
   const double spacing = 2.0 * std::numbers::pi / samples_;
+  const int m = 2 * harmonics_ + 1;
   double min_gap = INFINITY;
-  if (affine_gaps_) {
-    // gap_i(q(phi)) = offset_i + sum_d G_id q_d(phi) is itself a Fourier series: its least
-    // sample, then Newton on its derivative, as below, with no model call per sample.
-    const int m = 2 * harmonics_ + 1;
-    for (int i = 0; i < model_.num_contacts(); ++i) {
+  const bool affine = affine_gaps_;  // a local: loop-invariant to the compiler
+  for (int i = 0; i < model_.num_contacts(); ++i) {
+    // Gap i along the orbit: at a sample (positions in w.q), and its value and first two
+    // phase derivatives at phi. Affine gaps, offset_i + sum_d G_id q_d(phi), are a Fourier
+    // series themselves: no model call per sample or iteration.
+    if (affine) {
       w.gap_series.setZero();
       for (int d = 0; d < n_; ++d) w.gap_series += gap_gradient_(i, d) * u.segment(d * m, m);
       w.gap_series[0] += gap_offset_[i];
-      int best = 0;
-      double best_gap = INFINITY;
-      for (int j = 0; j < samples_; ++j) {
+    }
+    const auto sample_gap = [&](int j) {
+      if (affine) {
         double value = gap_offset_[i];
         for (int d = 0; d < n_; ++d) value += gap_gradient_(i, d) * w.q(d, j);
-        if (value < best_gap) {
-          best_gap = value;
-          best = j;
-        }
+        return value;
       }
-      double phi = best * spacing;
-      double jet[3];
-      for (int iteration = 0; iteration < 20; ++iteration) {
+      w.qj = w.q.col(j);  // into the work vector: no temporary per sample
+      model_.Gaps(w.qj, &w.gaps, nullptr);
+      return w.gaps[i];
+    };
+    const auto gap_jet = [&](double phi, double jet[3]) {
+      if (affine) {
         SeriesJet(w.gap_series.data(), harmonics_, phi, jet);
-        if (jet[2] <= 0.0) break;
-        const double step = jet[1] / jet[2];
-        phi -= step;
-        if (std::abs(phi - best * spacing) > 1.5 * spacing ||
-            std::abs(step) < kExtremumPhaseStep) {
-          break;
-        }
+        return;
       }
-      SeriesJet(w.gap_series.data(), harmonics_, phi, jet);
-      const double located = std::min(jet[0], best_gap);
-      if (located < min_gap) {
-        min_gap = located;
-        if (phase != nullptr) *phase = jet[0] <= best_gap ? phi : best * spacing;
-        if (contact != nullptr) *contact = i;
+      for (int d = 0; d < n_; ++d) {
+        double q_jet[3];
+        SeriesJet(u.data() + d * m, harmonics_, phi, q_jet);
+        w.jet_q[d] = q_jet[0];
+        w.jet_dq[d] = q_jet[1];
+        w.jet_d2q[d] = q_jet[2];
       }
-    }
-    return min_gap;
-  }
-  Vector& gap = w.gaps;
-  Matrix& gradient = w.gap_gradient;
-  Vector &q = w.jet_q, &dq = w.jet_dq, &d2q = w.jet_d2q;
-  for (int i = 0; i < model_.num_contacts(); ++i) {
+      model_.Gaps(w.jet_q, &w.gaps, &w.gap_gradient);
+      jet[0] = w.gaps[i];
+      jet[1] = w.gap_gradient.row(i).dot(w.jet_dq);
+      jet[2] = w.gap_gradient.row(i).dot(w.jet_d2q);
+    };
     int best = 0;
     double best_gap = INFINITY;
     for (int j = 0; j < samples_; ++j) {
-      w.qj = w.q.col(j);  // into the work vector: no temporary per sample
-      model_.Gaps(w.qj, &gap, nullptr);
-      if (gap[i] < best_gap) {
-        best_gap = gap[i];
+      const double value = sample_gap(j);
+      if (value < best_gap) {
+        best_gap = value;
         best = j;
       }
     }
-    // Newton on d gap / d phi = grad(gap) . q'(phi) = 0 along the series.
+    // Newton on d gap / d phi = 0 along the series, from the least sample.
     double phi = best * spacing;
-    const int m = 2 * harmonics_ + 1;
+    double jet[3];
     for (int iteration = 0; iteration < 20; ++iteration) {
-      for (int d = 0; d < n_; ++d) {
-        double jet[3];
-        SeriesJet(u.data() + d * m, harmonics_, phi, jet);
-        q[d] = jet[0];
-        dq[d] = jet[1];
-        d2q[d] = jet[2];
-      }
-      model_.Gaps(q, &gap, &gradient);
-      const double d1 = gradient.row(i).dot(dq), d2 = gradient.row(i).dot(d2q);
-      if (d2 <= 0.0) break;
-      const double step = d1 / d2;
+      gap_jet(phi, jet);
+      if (jet[2] <= 0.0) break;
+      const double step = jet[1] / jet[2];
       phi -= step;
       if (std::abs(phi - best * spacing) > 1.5 * spacing ||
           std::abs(step) < kExtremumPhaseStep) {
         break;
       }
     }
-    for (int d = 0; d < n_; ++d) q[d] = SeriesValue(u, d, phi);
-    model_.Gaps(q, &gap, nullptr);
-    const double located = std::min(gap[i], best_gap);
+    gap_jet(phi, jet);
+    const double located = std::min(jet[0], best_gap);
     if (located < min_gap) {
       min_gap = located;
-      if (phase != nullptr) *phase = gap[i] <= best_gap ? phi : best * spacing;
+      if (phase != nullptr) *phase = jet[0] <= best_gap ? phi : best * spacing;
       if (contact != nullptr) *contact = i;
     }
   }
