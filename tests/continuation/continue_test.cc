@@ -2,8 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
+
+#include "hertzcont/model/hertz_contact.h"
+#include "hertzcont/periodic/harmonic_balance.h"
 
 namespace hertzcont {
 namespace {
@@ -151,6 +157,54 @@ TEST(Continue, ChordStepsGiveTheSameFoldsWithFewerFactorisations) {
   EXPECT_LT(chord.summary.factorisations, newton.summary.factorisations)
       << chord.summary.BriefReport() << "\n" << newton.summary.BriefReport();
   EXPECT_EQ(newton.summary.evaluations, newton.summary.factorisations);
+}
+
+TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
+  // Harmonic balance at H = 16 (33 unknowns): after chord steps the driver refines the held
+  // factorisation's null vector at each point instead of factorising there, to 1e-9 at the
+  // points and to rounding inside event location. Each point's tangent must be the unit null
+  // vector of [F_u F_lambda] there, computed here by Eigen's full-pivot LU of the Jacobian
+  // evaluated afresh; 1e-8 allows the refinement's stopping estimate a factor of 10.
+  const HertzContact model(0.005);
+  HarmonicBalanceOptions hb_options;
+  hb_options.harmonics = 16;
+  hb_options.adaptive = false;
+  hb_options.hill_harmonics = 0;
+  HarmonicBalance problem(model, HertzContact::Load(0.013, 0.0), hb_options);
+  ContinuationOptions options;
+  options.lambda_min = 0.85;
+  options.lambda_max = 1.1;
+  options.max_lambda_step = 0.025;
+  const Branch branch =
+      Continue(problem, problem.LinearGuess(Vector::Zero(1), 0.85), 0.85, options);
+  ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
+      << branch.summary.BriefReport();
+  const int n = problem.num_unknowns();
+  ASSERT_GE(n, 30);
+  double largest = 0.0;
+  for (const BranchPoint& p : branch.points) {
+    Vector f, jl;
+    Matrix ju;
+    ASSERT_TRUE(problem.Evaluate(p.u, p.lambda, &f, &ju, &jl));
+    Matrix bordered(n + 1, n + 1);
+    bordered.topLeftCorner(n, n) = ju;
+    bordered.topRightCorner(n, 1) = jl;
+    bordered.row(n) = p.tangent.transpose();
+    Vector null = bordered.fullPivLu().solve(Vector::Unit(n + 1, n));
+    null.normalize();
+    largest = std::max(largest, (null - p.tangent).lpNorm<Eigen::Infinity>());
+  }
+  EXPECT_LT(largest, 1e-8);
+  // Both folds, located where the refined tangents' lambda components vanish: AUTO-07p's
+  // values (data/reference/public_checks.json), which H = 16 matches to 5e-13 (docs/validation.md).
+  std::vector<double> folds;
+  for (const Event& e : branch.events) {
+    if (e.type == EventType::kFold) folds.push_back(e.point.lambda);
+  }
+  ASSERT_EQ(folds.size(), 2u);
+  std::sort(folds.begin(), folds.end());
+  EXPECT_NEAR(folds[0], 0.956378235770, 1e-9);
+  EXPECT_NEAR(folds[1], 0.983393310361, 1e-9);
 }
 
 TEST(Continue, LocatesTheBranchPointOnBothCrossingBranches) {

@@ -100,8 +100,8 @@ struct Workspace {
   BorderedSolver lu;
   int evaluations = 0, factorisations = 0;
   // The factorisation is of [F_u F_lambda; border^T] at some earlier iterate. `drift`: how
-  // far chord steps have moved the iterate beyond Newton's step from that point (sum of the
-  // steps' inf-norms; infinite when it was made in another corrector). null_vector: the null
+  // far the steps since have moved the iterate from that point (sum of the steps' inf-norms;
+  // infinite when it was made in another corrector). null_vector: the null
   // vector of its [F_u F_lambda] (unit, border . null_vector > 0), computed when first needed.
   bool factored = false;
   Vector border, null_vector;
@@ -318,9 +318,11 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
     }
     if (chord) RememberStep(ws);
     *y += ws.delta;
-    // Newton's step from the factorisation's own point leaves the tangent accurate to its
-    // size (below tolerance at convergence); chord steps move further from that point.
-    ws.drift = refactor_done ? 0.0 : ws.drift + step;
+    // With chord steps even Newton's last step counts: declared convergence (from the
+    // contraction) can follow a step of 1e-5, and the tangent from the factorisation before
+    // it is that far off. Newton's corrector (expensive residuals: shooting) keeps that
+    // tangent, which saves an evaluation with its Jacobian per point.
+    ws.drift = refactor_done ? (chord ? step : 0.0) : ws.drift + step;
     *iterations = factorisations + (chords + kChordsPerIteration - 1) / kChordsPerIteration;
     if (max_distance < INFINITY && (*y - y_pred).norm() > max_distance) return false;
     switch (monitor.Update(step)) {
@@ -347,17 +349,73 @@ bool NullVectorOfFactorisation(Workspace& ws, Vector* t) {
   return true;
 }
 
-// The tangent at a point y just corrected on the hyperplane with normal `border`. Newton's last
-// factorisation was made one step before convergence, so its null vector is the tangent to the
-// last step's size (below tolerance); after chord steps the held factorisation may be a whole
-// step old, and y gets a fresh one (whose determinant the orientation then reads too).
-bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
-                            const Vector& border, const ContinuationOptions& options, Vector* t) {
-  if (!ws.factored || ws.drift > 10.0 * options.newton_tolerance) {
-    if (!Factorise(problem, ws, y, border)) return false;
+// The null vector of [F_u F_lambda] at y from the held factorisation, made at a nearby iterate
+// y': its null vector refined with the Jacobian at y (evaluated, not factorised). The
+// refinement t -= B'^-1 [A(y) t; 0] keeps border . t and contracts by about
+// |B'^-1 (A(y) - A(y'))| (0.01-0.05 per step when y' lies within a corrector's last steps of
+// y, 0.12 from the last point's factorisation on the benchmark curve); one that does not
+// contract fast returns false, and the caller factorises at y. It stops once a correction is
+// below `tolerance` and a thousandth of the tangent's lambda component (whose sign marks
+// folds), or at the rounding floor of A(y) t, where a factorisation at y leaves its tangent.
+bool RefinedNullVector(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
+                       double tolerance, Vector* t) {
+  // Contraction demanded of each step, and the largest step still taken as rounding noise
+  // once the contraction stalls (a tangent from a factorisation is good to about cond eps).
+  constexpr double kContraction = 0.25, kFloor = 1e-11;
+  if (!NullVectorOfFactorisation(ws, t) || !Evaluate(problem, ws, y)) return false;
+  const int n = ws.n;
+  double previous = INFINITY;
+  for (int k = 0; k < 10; ++k) {
+    ws.rhs.head(n).noalias() = ws.jacobian * t->head(n);
+    ws.rhs.head(n) += (*t)[n] * ws.jacobian_lambda;
+    ws.rhs[n] = 0.0;
+    ws.lu.solve(ws.rhs, &ws.delta);
+    const double step = ws.delta.lpNorm<Eigen::Infinity>();
+    if (!std::isfinite(step)) return false;
+    const double theta = k == 0 ? 0.0 : step / previous;
+    if (theta > kContraction && step > kFloor) return false;
+    *t -= ws.delta;
+    const double wanted = std::min(tolerance, 1e-3 * std::abs((*t)[n]));
+    // The last correction itself below the tolerance (the error after it is theta times
+    // smaller): the contraction's estimate alone was 4x optimistic where theta grew.
+    if (step <= wanted || theta > kContraction) {
+      t->normalize();
+      return true;
+    }
+    previous = step;
   }
-  return NullVectorOfFactorisation(ws, t);
+  return false;
 }
+
+// The tangent at a point y just corrected on the hyperplane with normal `border`, to about
+// `tolerance`: the held factorisation's null vector when the iterate has moved less than that
+// from where it was made; else that null vector refined at y, where that is cheaper than a
+// factorisation (many unknowns, or a short drift: the refinement then contracts fast);
+// else a fresh factorisation at y. The orientation then reads the held factorisation's
+// determinant, whose sign changes only at a branch point between the two; a branch point's
+// location, which reads its magnitude, asks for a factorisation at y (determinant_at_y).
+bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
+                            const Vector& border, Vector* t, double tolerance,
+                            bool determinant_at_y = false) {
+  // From 30 unknowns the refinement (5-8 steps from the last point's factorisation) is cheaper
+  // than the factorisation it saves; at 14 it costs more, unless the drift is short (a step
+  // or two). The benchmark curve: 7 % faster with FFTW_UNALIGNED up to 64 samples, 53
+  // factorisations instead of 64 (docs/performance.md).
+  constexpr int kRefineFrom = 29;
+  constexpr double kShortDrift = 1e-4;
+  if (ws.factored && ws.drift <= tolerance) return NullVectorOfFactorisation(ws, t);
+  if (!determinant_at_y && ws.factored && (ws.n >= kRefineFrom || ws.drift <= kShortDrift) &&
+      RefinedNullVector(problem, ws, y, tolerance, t)) {
+    return true;
+  }
+  return Factorise(problem, ws, y, border) && NullVectorOfFactorisation(ws, t);
+}
+
+// Tangent accuracies: at the branch's points, for the predictor, the step control and the
+// folds' signs (RefinedNullVector also keeps the error below a thousandth of the lambda
+// component); in event location, below the folds' test-function tolerance (1e-12).
+constexpr double kPointTangentTolerance = 1e-9;
+constexpr double kEventTangentTolerance = 1e-14;
 
 // Unit tangent at y, oriented so that t . orientation > 0.
 bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
@@ -433,7 +491,10 @@ struct Segment {
     const Vector pred = Predictor(s);
     if (!Correct(problem, ws, ta, pred, options, y, &iterations)) return false;
     if (t == nullptr) return true;
-    if (!TangentAfterCorrection(problem, ws, *y, ta, options, t)) return false;
+    if (!TangentAfterCorrection(problem, ws, *y, ta, t, kEventTangentTolerance,
+                                log_abs_det != nullptr)) {
+      return false;
+    }
     if (orientation != nullptr) *orientation = Orientation(ws, *t, log_abs_det);
     return true;
   }
@@ -867,7 +928,8 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     const bool corrected =
         Correct(problem, ws, t, predictor, options, &y_new, &iterations, max_distance);
     summary.newton_iterations += iterations;
-    bool accepted = corrected && TangentAfterCorrection(problem, ws, y_new, t, options, &t_new);
+    bool accepted = corrected && TangentAfterCorrection(problem, ws, y_new, t, &t_new,
+                                                        kPointTangentTolerance);
     int orientation_new = accepted ? Orientation(ws, t_new) : 0;
     const double angle = accepted ? std::acos(std::clamp(t.dot(t_new), -1.0, 1.0)) : 0.0;
     if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
@@ -910,7 +972,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       pred[ws.n] = bound;
       const Vector normal = Vector::Unit(ws.n + 1, ws.n);
       if (!Correct(problem, ws, normal, pred, options, &y_new, &iterations) ||
-          !TangentAfterCorrection(problem, ws, y_new, normal, options, &t_new)) {
+          !TangentAfterCorrection(problem, ws, y_new, normal, &t_new, kPointTangentTolerance)) {
         // The branch does leave the window in this step; only the landing exactly on the
         // bound failed (it may be a fold there, or noise): the points so far stand.
         return finish(ContinuationTermination::kReachedBoundary,
@@ -936,7 +998,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       Vector yc, tc;
       int carried_iterations = 0;
       if (!Correct(problem, ws, tangent, guess, options, &yc, &carried_iterations) ||
-          !TangentAfterCorrection(problem, ws, yc, tangent, options, &tc)) {
+          !TangentAfterCorrection(problem, ws, yc, tangent, &tc, kPointTangentTolerance)) {
         return false;
       }
       *p = MakePoint(problem, yc, tc, carried_iterations);

@@ -31,11 +31,13 @@ struct FftPlans::Pair {
     {
       const std::lock_guard<std::mutex> lock(PlannerMutex());
       // FFTW_ESTIMATE: planning cost matters at start-up (a whole jumps run is ~1 ms); it
-      // also leaves the planning buffers untouched. FFTW_UNALIGNED up to 32 samples: the
+      // also leaves the planning buffers untouched. FFTW_UNALIGNED up to 64 samples: the
       // planner then skips its alignment variants, 7 us per pair of plans instead of 27, and
-      // at these sizes the plan also runs faster (86 against 103 ns a pair at 32; at 64 and
-      // 128 it runs 1.3x and 2.6x slower, so larger sizes keep the default).
-      const unsigned flags = FFTW_ESTIMATE | (size <= 32 ? FFTW_UNALIGNED : 0u);
+      // at 32 the plan also runs faster (86 against 103 ns a pair). At 64 it runs 1.3x
+      // slower, but a curve plans each size once and runs it a few dozen times: the
+      // benchmark curve is 4 % faster with the flag up to 64 than up to 32, and 2 % with it
+      // up to 128, where the plan runs 2.6x slower (docs/performance.md).
+      const unsigned flags = FFTW_ESTIMATE | (size <= 64 ? FFTW_UNALIGNED : 0u);
       forward = fftw_plan_dft_r2c_1d(size, real, spectrum, flags);
       backward = fftw_plan_dft_c2r_1d(size, spectrum, real, flags);
     }
