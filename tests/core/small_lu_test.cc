@@ -13,7 +13,9 @@ namespace {
 // |a| |x|; the random matrices are well conditioned (diagonally shifted).
 TEST(SmallLu, SolvesAndDeterminantsMatchEigen) {
   std::srand(7);
-  for (int n : {1, 2, 3, 7, 14, 26, 40, 64}) {
+  // Every remainder modulo 4 (the solves take four columns per sweep) and both parities (the
+  // factorisation two pivots per pass).
+  for (int n : {1, 2, 3, 4, 5, 6, 7, 8, 9, 14, 26, 40, 41, 43, 64}) {
     const Matrix a = Matrix::Random(n, n) + 0.5 * std::sqrt(n) * Matrix::Identity(n, n);
     const Vector b = Vector::Random(n);
     SmallLu lu;
@@ -22,6 +24,14 @@ TEST(SmallLu, SolvesAndDeterminantsMatchEigen) {
     lu.solve(b, &x);
     const double scale = a.cwiseAbs().maxCoeff() * x.lpNorm<Eigen::Infinity>();
     EXPECT_LE((a * x - b).lpNorm<Eigen::Infinity>(), 10.0 * n * 2.2e-16 * scale) << n;
+    // Unit right-hand sides (null vectors of bordered systems), whose leading zeros the
+    // forward substitution skips.
+    for (const int k : {0, n - 1}) {
+      Vector e = Vector::Unit(n, k), z;
+      lu.solve(e, &z);
+      const double z_scale = a.cwiseAbs().maxCoeff() * z.lpNorm<Eigen::Infinity>();
+      EXPECT_LE((a * z - e).lpNorm<Eigen::Infinity>(), 10.0 * n * 2.2e-16 * z_scale) << n;
+    }
     const double det = Eigen::PartialPivLU<Matrix>(a).determinant();
     double log_abs = 0.0;
     const int sign = lu.Sign(&log_abs);
