@@ -127,6 +127,45 @@ TEST(HarmonicBalance, HertzJacobianMatchesFiniteDifferences) {
   }
 }
 
+// A linear spring whose stiffness derivative is `bad` (NaN or infinite) where q > 0.5: the
+// force itself stays finite there.
+class BadStiffness final : public Oscillator {
+ public:
+  explicit BadStiffness(double bad) : bad_(bad) {}
+  int num_dofs() const override { return 1; }
+  Matrix MassMatrix() const override { return Matrix::Identity(1, 1); }
+  void Force(const Vector& q, const Vector& /*v*/, ContactState /*s*/, Vector* f, Matrix* df_dq,
+             Matrix* df_dv) const override {
+    if (f != nullptr) *f = q;
+    if (df_dq != nullptr) *df_dq = Matrix::Constant(1, 1, q[0] > 0.5 ? bad_ : 1.0);
+    if (df_dv != nullptr) *df_dv = Matrix::Zero(1, 1);
+  }
+
+ private:
+  double bad_;
+};
+
+TEST(HarmonicBalance, ANonFiniteJacobianIsReportedAsNotEvaluated) {
+  // The Jacobian's finiteness is decided from its tabulated spectra (O(H)), not entry by
+  // entry: a NaN or an infinity among the stiffness samples must still make Evaluate fail,
+  // while the residual alone, which is finite, evaluates.
+  HarmonicLoad load{Vector::Zero(1), Vector::Constant(1, 0.1), 1.0};
+  HarmonicBalanceOptions options;
+  options.harmonics = 8;
+  options.adaptive = false;
+  options.hill_harmonics = 0;
+  for (const double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL}) {
+    const BadStiffness model(bad);
+    const HarmonicBalance hb(model, load, options);
+    Vector u = Vector::Zero(hb.num_unknowns()), r, jl;
+    Matrix j;
+    EXPECT_TRUE(hb.Evaluate(u, 0.9, &r, &j, &jl)) << bad;  // q = 0 everywhere: finite
+    u[1] = 1.0;  // q = cos(phi) exceeds 0.5 on part of the orbit
+    EXPECT_TRUE(hb.Evaluate(u, 0.9, &r, nullptr, nullptr)) << bad;
+    EXPECT_FALSE(hb.Evaluate(u, 0.9, &r, &j, &jl)) << bad;
+  }
+}
+
 TEST(HarmonicBalance, MultiDofJacobianMatchesFiniteDifferences) {
   const TwoMassChain model;
   const HarmonicLoad load{Vector::Zero(2), (Vector(2) << 0.1, 0.0).finished(), 0.0};

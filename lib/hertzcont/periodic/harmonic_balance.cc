@@ -320,6 +320,17 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
         const double* vr = w.vre.data() + span;  // the same for V = df/dv
         const double* vi = w.vim.data() + span;
         const double mass = mass_(d, l);
+        // Every entry below is at most two S terms, omega h times two V terms and the mass
+        // term in size: a finite bound on them makes the block finite, without an O(H^2) check
+        // of the matrix (an eighth of the Jacobian's time at H = 33). The sums of |entries|
+        // carry a NaN or an infinity of the tables through.
+        double sum_s = 0.0, sum_v = 0.0;
+        for (int i = 0; i <= 2 * span; ++i) {
+          sum_s += std::abs(w.re[static_cast<size_t>(i)]) + std::abs(w.im[static_cast<size_t>(i)]);
+          sum_v += std::abs(w.vre[static_cast<size_t>(i)]) + std::abs(w.vim[static_cast<size_t>(i)]);
+        }
+        const double wh = omega * h;
+        if (!(2.0 * sum_s + 2.0 * wh * sum_v + wh * wh * std::abs(mass) < 1e300)) return false;
         // J = T(S) + omega T(V) D - omega^2 k^2 M, with v = omega D x, D (a_k, b_k) =
         // (k b_k, -k a_k): column A(c) takes -omega c T(V) column B(c), column B(c) takes
         // +omega c T(V) column A(c). One pass, column by column (Eigen is column-major).
@@ -359,7 +370,6 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
         }
       }
     }
-    if (!AllFinite(*jacobian_u)) return false;
   }
   return true;
 }
