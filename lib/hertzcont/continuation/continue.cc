@@ -399,8 +399,9 @@ bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, c
                             bool determinant_at_y = false) {
   // From 30 unknowns the refinement (5-8 steps from the last point's factorisation) is cheaper
   // than the factorisation it saves; at 14 it costs more, unless the drift is short (a step
-  // or two). The benchmark curve: 7 % faster with FFTW_UNALIGNED up to 64 samples, 53
-  // factorisations instead of 64 (docs/performance.md).
+  // or two). Measured interleaved (docs/performance.md): the paper's rig curve with contact
+  // loss (H up to 128) 18 % faster; the benchmark curve (H <= 19) 53 factorisations instead
+  // of 62, the same time within noise.
   constexpr int kRefineFrom = 29;
   constexpr double kShortDrift = 1e-4;
   if (ws.factored && ws.drift <= tolerance) return NullVectorOfFactorisation(ws, t);
