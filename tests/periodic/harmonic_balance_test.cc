@@ -211,11 +211,15 @@ TEST(HarmonicBalance, SparseAndDenseBorderedSolvesTraceTheSameChainBranch) {
   }
 }
 
-// The Hertz contact without its affine-gap declaration: harmonic balance then finds the least
-// gap through the model's Gaps at every sample, the generic path.
-class OpaqueGapHertz final : public Oscillator {
+// The Hertz contact with its declarations chosen: without the affine gaps, harmonic balance
+// finds the least gap through the model's Gaps at every sample (the generic path), and
+// without the closed-contact damping it samples the damping with q'.
+class ForwardingHertz final : public Oscillator {
  public:
-  explicit OpaqueGapHertz(double zeta) : hertz_(zeta) {}
+  // affine: declare AffineGaps (as HertzContact does); declared_damping >= 0: declare that
+  // closed-contact damping (HertzContact's own is 2 zeta), < 0: none.
+  ForwardingHertz(double zeta, bool affine, double declared_damping)
+      : hertz_(zeta), affine_(affine), declared_damping_(declared_damping) {}
   int num_dofs() const override { return 1; }
   Matrix MassMatrix() const override { return hertz_.MassMatrix(); }
   void Force(const Vector& q, const Vector& v, ContactState s, Vector* f, Matrix* dq,
@@ -226,6 +230,14 @@ class OpaqueGapHertz final : public Oscillator {
   void Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const override {
     hertz_.Gaps(q, gap, dgap_dq);
   }
+  bool AffineGaps(Vector* offset, Matrix* gradient) const override {
+    return affine_ && hertz_.AffineGaps(offset, gradient);
+  }
+  bool ClosedContactDamping(Matrix* damping) const override {
+    if (declared_damping_ < 0.0) return false;
+    *damping = Matrix::Constant(1, 1, declared_damping_);
+    return true;
+  }
   void NaturalForceSamples(const Matrix& q, const Matrix& v, Matrix* f, Matrix* df_dq,
                            Matrix* df_dv, ForceSampleScratch* scratch) const override {
     hertz_.NaturalForceSamples(q, v, f, df_dq, df_dv, scratch);
@@ -233,7 +245,19 @@ class OpaqueGapHertz final : public Oscillator {
 
  private:
   HertzContact hertz_;
+  bool affine_;
+  double declared_damping_;
 };
+
+// The window [0.9, 1] of the Hertz curve at zeta = 0.005, without stability: at sigma = 0.013
+// the contact stays closed (least gap 0.03), at 0.0255 it is lost near the resonance.
+FrequencyResponse WindowCurve(double sigma) {
+  FrequencyResponseOptions options;
+  options.omega_min = 0.9;
+  options.omega_max = 1.0;
+  options.stability = false;
+  return HertzFrequencyResponse(sigma, 0.005, options);
+}
 
 TEST(HarmonicBalance, AffineGapsGiveTheSameLeastGapAsTheGenericPath) {
   // Along the benchmark curve (contact kept, its least gap down to 0.03) and a curve that
@@ -242,14 +266,10 @@ TEST(HarmonicBalance, AffineGapsGiveTheSameLeastGapAsTheGenericPath) {
   // at or below the least of 4096 evaluations of the series (by at most the grid's error,
   // q'' (pi / 4096)^2 / 2 < 1e-6).
   for (const double sigma : {0.013, 0.0255}) {
-    FrequencyResponseOptions options;
-    options.omega_min = 0.9;
-    options.omega_max = 1.0;
-    options.stability = false;
-    const FrequencyResponse r = HertzFrequencyResponse(sigma, 0.005, options);
+    const FrequencyResponse r = WindowCurve(sigma);
     ASSERT_TRUE(r.ok()) << r.BriefReport();
     const HertzContact affine_model(0.005);
-    const OpaqueGapHertz opaque_model(0.005);
+    const ForwardingHertz opaque_model(0.005, false, -1.0);
     HarmonicBalance affine(affine_model, HertzContact::Load(sigma, 0.0));
     HarmonicBalance opaque(opaque_model, HertzContact::Load(sigma, 0.0));
     int losses = 0;
@@ -273,6 +293,50 @@ TEST(HarmonicBalance, AffineGapsGiveTheSameLeastGapAsTheGenericPath) {
       losses += a < 0.0;
     }
     EXPECT_EQ(losses > 0, sigma > 0.02) << sigma;
+  }
+}
+
+TEST(HarmonicBalance, ClosedContactDampingInTheFrequencyDomainMatchesTheSampledDamping) {
+  // Where the contact stays closed, HertzContact's damping is added as 2 zeta omega D u
+  // instead of being sampled with q'. Against the generic path (ForwardingHertz without the
+  // declarations samples q' and the damping): residual, Jacobian and d/d omega at every point of the benchmark curve
+  // and of a curve that loses contact (there the sampled path is taken), to rounding
+  // (measured 2.2e-16; 1e-14 allows the FFT's N eps). A declared damping 1e-7 off moves the
+  // residual by about 1e-7 |D u| 2 zeta omega (6e-11 measured at the closed curve's least),
+  // so the path is taken and its term checked.
+  for (const double sigma : {0.013, 0.0255}) {
+    const FrequencyResponse r = WindowCurve(sigma);
+    ASSERT_TRUE(r.ok()) << r.BriefReport();
+    const HertzContact hertz(0.005);
+    const ForwardingHertz sampled_model(0.005, false, -1.0);
+    const ForwardingHertz off_model(0.005, true, 0.01 * (1.0 + 1e-7));
+    HarmonicBalance apart(hertz, HertzContact::Load(sigma, 0.0));
+    HarmonicBalance sampled(sampled_model, HertzContact::Load(sigma, 0.0));
+    HarmonicBalance off(off_model, HertzContact::Load(sigma, 0.0));
+    double largest = 0.0, off_by = INFINITY;
+    for (const ResponsePoint& p : r.points) {
+      const int h = (static_cast<int>(p.harmonics.size()) - 1) / 2;
+      apart.SetHarmonics(h);
+      sampled.SetHarmonics(h);
+      off.SetHarmonics(h);
+      Vector ra, rs, ro, la, ls;
+      Matrix ja, js;
+      ASSERT_TRUE(apart.Evaluate(p.harmonics, p.omega, &ra, &ja, &la));
+      ASSERT_TRUE(sampled.Evaluate(p.harmonics, p.omega, &rs, &js, &ls));
+      ASSERT_TRUE(off.Evaluate(p.harmonics, p.omega, &ro, nullptr, nullptr));
+      largest = std::max({largest, (ra - rs).lpNorm<Eigen::Infinity>(),
+                          (ja - js).lpNorm<Eigen::Infinity>(), (la - ls).lpNorm<Eigen::Infinity>()});
+      if (p.contact_loss) {
+        EXPECT_EQ((ro - ra).lpNorm<Eigen::Infinity>(), 0.0) << p.omega;
+      } else {
+        off_by = std::min(off_by, (ro - ra).lpNorm<Eigen::Infinity>());
+      }
+    }
+    std::printf("sigma %g: largest difference %.1e, declared 1e-7 off: %.1e\n", sigma, largest, off_by);
+    EXPECT_LT(largest, 1e-14) << sigma;
+    if (sigma < 0.02) {
+      EXPECT_GT(off_by, 1e-11) << sigma;
+    }
   }
 }
 

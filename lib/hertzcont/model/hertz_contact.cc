@@ -117,6 +117,11 @@ bool HertzContact::AffineGaps(Vector* offset, Matrix* gradient) const {
   return true;
 }
 
+bool HertzContact::ClosedContactDamping(Matrix* damping) const {
+  *damping = Matrix::Constant(1, 1, 2.0 * zeta_);  // NaturalForce's, in contact
+  return true;
+}
+
 double HertzContact::ContactLoad(double eta, double eta_dot) const {
   return eta > kContactLossEta ? ElasticForce(eta) + 2.0 * zeta_ * eta_dot : 0.0;
 }

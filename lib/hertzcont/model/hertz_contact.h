@@ -27,6 +27,7 @@ class HertzContact final : public Oscillator {
   /// gap = 1 + 2 eta / 3: the compression over the static one, (z0 + z)/z0.
   void Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const override;
   bool AffineGaps(Vector* offset, Matrix* gradient) const override;
+  bool ClosedContactDamping(Matrix* damping) const override;
   bool IsForceFree(ContactState s) const override { return (s & 1u) != 0; }
   void NaturalForce(const Vector& q, const Vector& v, Vector* f, Matrix* df_dq,
                     Matrix* df_dv) const override;

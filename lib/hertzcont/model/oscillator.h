@@ -58,6 +58,10 @@ class Oscillator {
   /// (num_contacts x num_dofs). Harmonic balance then finds an orbit's least gap on one
   /// combined Fourier series, without a call per time sample.
   virtual bool AffineGaps(Vector* /*offset*/, Matrix* /*gradient*/) const { return false; }
+  /// True, with *damping filled (n x n), where every gap positive (all contacts closed) makes
+  /// the force f(q, 0) + damping v: harmonic balance then takes the damping term in the
+  /// frequency domain and samples q alone. Used for one-dof models with AffineGaps.
+  virtual bool ClosedContactDamping(Matrix* /*damping*/) const { return false; }
   /// True when f vanishes identically in state s: the motion M q'' = g(tau) is then integrated
   /// in closed form (free flight) instead of numerically.
   virtual bool IsForceFree(ContactState /*s*/) const { return false; }

@@ -34,6 +34,7 @@ inline int B(int k) { return 2 * k; }
 struct HarmonicBalance::Work {
   int n = 0, m = 0, samples = 0;
   Matrix q, dq_dphi, v, f, df_dq, df_dv;  // n x N (df_*: n*n x N, row d*n + l)
+  Matrix damping;  // Oscillator::ClosedContactDamping's, when Sample took it apart
   Vector qj;  // one sample's positions (MinGap)
   // MinGap's Newton on the least gap: the series and its phase derivatives, the gaps and
   // their gradient at one phase.
@@ -91,6 +92,11 @@ HarmonicBalance::HarmonicBalance(const Oscillator& model, const HarmonicLoad& lo
   affine_gaps_ = model.num_contacts() > 0 && model.AffineGaps(&gap_offset_, &gap_gradient_) &&
                  gap_offset_.size() == model.num_contacts() &&
                  gap_gradient_.rows() == model.num_contacts() && gap_gradient_.cols() == n_;
+  Matrix damping;
+  // Single-dof models only (the one that declares it is the Hertz contact): the gap test in
+  // Sample reads the extremes of q alone.
+  closed_damping_ = n_ == 1 && affine_gaps_ && model.ClosedContactDamping(&damping) &&
+                    damping.rows() == n_ && damping.cols() == n_;
   RequireArgument(load.mean.size() == n_ && load.amplitude.size() == n_,
                   "HarmonicBalance: the load does not match the model's degrees of freedom");
   RequireArgument(parameter != Parameter::kForcingScale || load.omega > 0.0,
@@ -132,12 +138,34 @@ void HarmonicBalance::SamplePositions(const Vector& u) const {
   }
 }
 
-void HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians) const {
+bool HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians,
+                             bool damping_apart) const {
   Work& w = *work_;
   RealFft& fft = *ffts_.at(samples_);
   const int m = w.m;
   auto spectrum = fft.spectrum();
   auto real = fft.real();
+  if (damping_apart && closed_damping_) {
+    // Where every contact is closed the force is f(q, 0) + C v, and C v, a trigonometric
+    // polynomial of degree H < N / 2, projects exactly: the caller adds C omega D u, and the
+    // q' transform and the damping's samples are saved (a third of a residual's FFTs).
+    SamplePositions(u);
+    // One dof (closed_damping_): each gap, offset + g q, is least at q's least or largest
+    // sample (vectorised reductions; a loop with an early exit had cost a fifth of the
+    // residual it saved).
+    const double q_min = w.q.row(0).minCoeff(), q_max = w.q.row(0).maxCoeff();
+    bool closed = true;
+    for (int i = 0; i < gap_offset_.size() && closed; ++i) {
+      const double g = gap_gradient_(i, 0);
+      closed = gap_offset_[i] + g * (g > 0.0 ? q_min : q_max) > 0.0;
+    }
+    if (closed && model_.ClosedContactDamping(&w.damping)) {
+      w.v.setZero();
+      model_.NaturalForceSamples(w.q, w.v, &w.f, with_jacobians ? &w.df_dq : nullptr,
+                                 with_jacobians ? &w.df_dv : nullptr, &w.force_scratch);
+      return true;
+    }
+  }
   for (int d = 0; d < n_; ++d) {
     const double* c = u.data() + d * m;
     for (int derivative = 0; derivative < 2; ++derivative) {
@@ -156,6 +184,7 @@ void HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians)
   w.v.noalias() = omega * w.dq_dphi;
   model_.NaturalForceSamples(w.q, w.v, &w.f, with_jacobians ? &w.df_dq : nullptr,
                              with_jacobians ? &w.df_dv : nullptr, &w.force_scratch);
+  return false;
 }
 
 double HarmonicBalance::ScaleAt(double lambda) const {
@@ -218,7 +247,8 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
   const int nu = options_.subharmonic;
   const double forcing_omega = omega;
   omega = forcing_omega / nu;
-  Sample(u, omega, jacobian_u != nullptr || d_omega != nullptr);
+  const bool damping_apart =
+      Sample(u, omega, jacobian_u != nullptr || d_omega != nullptr, velocity_jacobian == nullptr);
   RealFft& fft = *ffts_.at(samples_);
   auto spectrum = fft.spectrum();
   auto real = fft.real();
@@ -246,6 +276,19 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
     }
   };
 
+  // The damping taken apart (Sample): C D u, times omega, with D (a_k, b_k) = (k b_k, -k a_k).
+  const auto add_damping = [&](double* out, int d, double factor) {
+    for (int l = 0; l < n_; ++l) {
+      const double damping = w.damping(d, l);
+      if (damping == 0.0) continue;
+      const double* c = u.data() + l * m;
+      for (int k = 1; k <= harmonics_; ++k) {
+        out[A(k)] += factor * damping * k * c[B(k)];
+        out[B(k)] -= factor * damping * k * c[A(k)];
+      }
+    }
+  };
+
   if (residual != nullptr) {
     residual->resize(size);
     for (int d = 0; d < n_; ++d) {
@@ -255,6 +298,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
       r[0] -= load_.mean[d];
       r[A(nu)] -= scale * load_.amplitude[d];
       add_inertia(r, d, -omega * omega);
+      if (damping_apart) add_damping(r, d, omega);
     }
     if (!AllFinite(*residual)) return false;
   }
@@ -267,6 +311,12 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
     d_omega->resize(size);
     for (int d = 0; d < n_; ++d) {
       double* r = d_omega->data() + d * m;
+      if (damping_apart) {  // f(q, 0) does not depend on omega
+        std::fill(r, r + m, 0.0);
+        add_damping(r, d, 1.0);
+        add_inertia(r, d, -2.0 * omega);
+        continue;
+      }
       // d/d omega of f(q, omega q_phi) is (df/dv) q_phi.
       for (int j = 0; j < samples_; ++j) {
         double s = 0.0;

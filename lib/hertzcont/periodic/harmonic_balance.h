@@ -136,8 +136,11 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
 
  private:
   struct Work;
-  // Fills the q, q' and force samples, and the force Jacobians' samples when asked.
-  void Sample(const Vector& u, double omega, bool with_jacobians) const;
+  // Fills the q, q' and force samples, and the force Jacobians' samples when asked. With
+  // damping_apart, where every gap is positive and the model declares its closed-contact
+  // damping, it samples q alone and the force without damping (v = 0), and returns true: the
+  // caller adds the damping in the frequency domain.
+  bool Sample(const Vector& u, double omega, bool with_jacobians, bool damping_apart = false) const;
   // Fills the q samples only.
   void SamplePositions(const Vector& u) const;
   double Refine(const Vector& u, int dof, double phi, int direction) const;
@@ -168,6 +171,9 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   bool affine_gaps_ = false;
   Vector gap_offset_;
   Matrix gap_gradient_;
+  // Oscillator::ClosedContactDamping declared (and gaps affine). The matrix itself is asked
+  // for at each evaluation: solvers change a model's damping under it (fold loci in zeta).
+  bool closed_damping_ = false;
   std::map<int, std::unique_ptr<RealFft>> ffts_;  // one per N used; planned outside Evaluate
   // Exponents by exact (u, lambda): a point's monitors and its reported multipliers would
   // otherwise solve the same Hill problem twice. (The model must not change under it: the
