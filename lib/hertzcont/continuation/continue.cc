@@ -101,8 +101,8 @@ struct Workspace {
   int evaluations = 0, factorisations = 0;
   // The factorisation is of [F_u F_lambda; border^T] at some earlier iterate. `drift`: how
   // far the steps since have moved the iterate from that point (sum of the steps' inf-norms;
-  // infinite when it was made in another corrector). null_vector: the null
-  // vector of its [F_u F_lambda] (unit, border . null_vector > 0), computed when first needed.
+  // infinite when it was made in another corrector). null_vector: the null vector of its
+  // [F_u F_lambda] (unit, border . null_vector > 0), computed when first needed.
   bool factored = false;
   Vector border, null_vector;
   bool null_known = false;
