@@ -162,9 +162,9 @@ TEST(Continue, ChordStepsGiveTheSameFoldsWithFewerFactorisations) {
 TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
   // Harmonic balance at H = 16 (33 unknowns): after chord steps the driver refines the held
   // factorisation's null vector at each point instead of factorising there, to 1e-9 at the
-  // points and to rounding inside event location. Each point's tangent must be the unit null
+  // points and 1e-14 inside event location. Each point's tangent must be the unit null
   // vector of [F_u F_lambda] there, computed here by Eigen's full-pivot LU of the Jacobian
-  // evaluated afresh; 1e-8 allows the refinement's stopping estimate a factor of 10.
+  // evaluated afresh; 1e-8 allows the refinement a factor of 10 over its tolerance.
   const HertzContact model(0.005);
   HarmonicBalanceOptions hb_options;
   hb_options.harmonics = 16;
