@@ -4,6 +4,7 @@
 // (--benchmark_repetitions=5 --benchmark_report_aggregates_only=true); docs/performance.md.
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
+#include <fftw3.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
@@ -12,6 +13,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "hertzcont/fourier/real_fft.h"
 #include "hertzcont/model/hertz_contact.h"
 #include "hertzcont/periodic/frequency_response.h"
 #include "hertzcont/sweep/stepped_sine_sweep.h"
@@ -111,6 +113,20 @@ void BM_FrfCurveWithDenseStability(benchmark::State& state) {
 }
 BENCHMARK(BM_FrfCurveWithDenseStability)->Unit(benchmark::kMillisecond);
 
+// Runs a program to its end with its standard output to /dev/null; false when it failed.
+bool RunProgram(const char* path, char** argv) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid;
+  const bool started = posix_spawn(&pid, path, &actions, nullptr, argv, environ) == 0;
+  posix_spawn_file_actions_destroy(&actions);
+  if (!started) return false;
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 // The whole `hertzcont jumps` process: start-up, FFTW planning, option parsing included.
 void BM_JumpsProcess(benchmark::State& state) {
   char arg0[] = HERTZCONT_CLI;
@@ -120,22 +136,45 @@ void BM_JumpsProcess(benchmark::State& state) {
   char arg4[] = "--zeta";
   char arg5[] = "0.005";
   char* argv[] = {arg0, arg1, arg2, arg3, arg4, arg5, nullptr};
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
   for (auto _ : state) {
-    pid_t pid;
-    if (posix_spawn(&pid, HERTZCONT_CLI, &actions, nullptr, argv, environ) != 0) {
-      state.SkipWithError("cannot start hertzcont");
-      break;
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) state.SkipWithError("jumps failed");
+    if (!RunProgram(HERTZCONT_CLI, argv)) state.SkipWithError("jumps failed");
   }
-  posix_spawn_file_actions_destroy(&actions);
 }
 BENCHMARK(BM_JumpsProcess)->Unit(benchmark::kMillisecond);
+
+// The floor under any process: starting and waiting for one that does nothing.
+void BM_EmptyProcess(benchmark::State& state) {
+  char arg0[] = "/bin/true";
+  char* argv[] = {arg0, nullptr};
+  for (auto _ : state) {
+    if (!RunProgram(arg0, argv)) state.SkipWithError("/bin/true failed");
+  }
+}
+BENCHMARK(BM_EmptyProcess)->Unit(benchmark::kMillisecond);
+
+// Planning the three sizes a `jumps` process plans (N = 64, 32, 128), as a fresh process
+// would: from no wisdom, and from the library's embedded wisdom (imported again each time).
+// FFTW's planner itself, made once per process (~1 ms), is in neither.
+void PlanJumpsSizes() {
+  for (const int n : {64, 32, 128}) benchmark::DoNotOptimize(hertzcont::RealFft(n).size());
+}
+void BM_PlanningWithoutWisdom(benchmark::State& state) {
+  for (auto _ : state) {
+    fftw_forget_wisdom();
+    PlanJumpsSizes();
+  }
+}
+BENCHMARK(BM_PlanningWithoutWisdom)->Unit(benchmark::kMicrosecond);
+void BM_PlanningFromEmbeddedWisdom(benchmark::State& state) {
+  for (auto _ : state) {
+    fftw_forget_wisdom();
+    if (fftw_import_wisdom_from_string(hertzcont::EmbeddedFftWisdom()) != 1) {
+      state.SkipWithError("the embedded wisdom was refused");
+    }
+    PlanJumpsSizes();
+  }
+}
+BENCHMARK(BM_PlanningFromEmbeddedWisdom)->Unit(benchmark::kMicrosecond);
 
 // Baseline: what a user without continuation does. Increasing and decreasing scans with a
 // step of 1e-3 across both jumps (0.95 .. 0.99), each frequency integrated to steady state.

@@ -30,6 +30,21 @@ add_library(hertzcont
   hertzcont/sweep/stepped_sine_sweep.cc
 )
 add_library(hertzcont::hertzcont ALIAS hertzcont)
+
+# FFTW's planner searches for 0.3-1.7 ms per new size even with FFTW_ESTIMATE, and a `jumps`
+# process plans three: the library carries the planner's choices as wisdom, made here by the
+# FFTW it links, through its own planning code (fourier/fft_wisdom_tool.cc).
+add_executable(hertzcont_fft_wisdom hertzcont/fourier/fft_wisdom_tool.cc hertzcont/fourier/real_fft.cc
+  hertzcont/core/check.cc)
+target_include_directories(hertzcont_fft_wisdom PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hertzcont_fft_wisdom PRIVATE PkgConfig::FFTW3 Threads::Threads hertzcont_warnings)
+target_compile_features(hertzcont_fft_wisdom PRIVATE cxx_std_20)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fft_wisdom.cc
+  COMMAND hertzcont_fft_wisdom ${CMAKE_CURRENT_BINARY_DIR}/fft_wisdom.cc
+  DEPENDS hertzcont_fft_wisdom
+  COMMENT "Recording FFTW's plans for the library's sample counts")
+target_sources(hertzcont PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/fft_wisdom.cc)
 # The Hertz force's sample kernel takes square roots of clamped, non-negative compressions:
 # without errno to maintain, nor floating-point exception flags (nothing reads them), the
 # compiler vectorises them (hertz_contact.cc).

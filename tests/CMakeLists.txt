@@ -23,6 +23,7 @@ hertzcont_test(exact_backbone_test analytic/exact_backbone_test.cc)
 hertzcont_test(multiple_scales_test analytic/multiple_scales_test.cc)
 hertzcont_test(harmonic_analyzer_test fourier/harmonic_analyzer_test.cc)
 hertzcont_test(real_fft_test fourier/real_fft_test.cc)
+target_link_libraries(real_fft_test PRIVATE PkgConfig::FFTW3)  # forgets and imports wisdom
 hertzcont_test(time_integrator_test ode/time_integrator_test.cc)
 hertzcont_test(steady_state_test ode/steady_state_test.cc)
 hertzcont_test(taylor_flow_test ode/taylor_flow_test.cc)

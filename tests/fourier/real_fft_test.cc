@@ -1,9 +1,11 @@
 #include "hertzcont/fourier/real_fft.h"
 
+#include <fftw3.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -45,6 +47,65 @@ TEST(FftPlans, SharedPlansGiveTheSameTransformsOnSeparateBuffers) {
     EXPECT_EQ(a.spectrum()[m], own.spectrum()[m]) << m;
     EXPECT_EQ(b.spectrum()[m], m == 0 ? std::complex<double>(32.0) : 0.0) << m;
   }
+}
+
+// The wisdom built into the library is taken by the FFTW it runs with here (the build's),
+// covers every size it is made for (FFTW_WISDOM_ONLY plans nothing without it), and replays
+// the planner's own choices: transforms planned from it equal, to the bit, those planned
+// afresh after FFTW has forgotten all wisdom.
+TEST(FftWisdom, IsAcceptedAndPlansTheTransformsThePlannerWouldChoose) {
+  const auto transform = [](int n) {
+    RealFft fft(n);
+    for (int j = 0; j < n; ++j) fft.real()[j] = std::sin(0.37 * j * j) + 1.0 / (1.0 + j);
+    fft.Forward();
+    std::vector<std::complex<double>> out(fft.spectrum().begin(), fft.spectrum().end());
+    fft.Backward();
+    for (int j = 0; j < n; ++j) out.emplace_back(fft.real()[j]);
+    return out;
+  };
+  RealFft first(16);  // the library imports its wisdom before its first plan
+  EXPECT_TRUE(FftWisdomAccepted());
+  fftw_forget_wisdom();
+  ASSERT_EQ(fftw_import_wisdom_from_string(EmbeddedFftWisdom()), 1);
+  std::vector<double> real(16384);
+  std::vector<fftw_complex> spectrum(16384 / 2 + 1);
+  std::vector<std::vector<std::complex<double>>> from_wisdom;
+  for (int n = 16; n <= 16384; n *= 2) {
+    // The library's flags (real_fft.cc).
+    const unsigned flags = FFTW_ESTIMATE | FFTW_WISDOM_ONLY | (n <= 64 ? FFTW_UNALIGNED : 0u);
+    fftw_plan forward = fftw_plan_dft_r2c_1d(n, real.data(), spectrum.data(), flags);
+    fftw_plan backward = fftw_plan_dft_c2r_1d(n, spectrum.data(), real.data(), flags);
+    EXPECT_NE(forward, nullptr) << n;
+    EXPECT_NE(backward, nullptr) << n;
+    if (forward) fftw_destroy_plan(forward);
+    if (backward) fftw_destroy_plan(backward);
+    from_wisdom.push_back(transform(n));
+  }
+  fftw_forget_wisdom();
+  int i = 0;
+  for (int n = 16; n <= 16384; n *= 2, ++i) {
+    const auto fresh = transform(n);
+    ASSERT_EQ(fresh.size(), from_wisdom[i].size());
+    for (size_t k = 0; k < fresh.size(); ++k) ASSERT_EQ(fresh[k], from_wisdom[i][k]) << n << " " << k;
+  }
+}
+
+// Wisdom made for another set of solvers (here: its header's hash altered) is refused whole,
+// and planning goes on as without it: the fallback when the run-time FFTW or CPU differs from
+// the build's.
+TEST(FftWisdom, ForeignWisdomIsRefusedAndPlanningStillWorks) {
+  std::string wisdom = EmbeddedFftWisdom();
+  const size_t hash = wisdom.find("#x");
+  ASSERT_NE(hash, std::string::npos);
+  wisdom[hash + 2] = wisdom[hash + 2] == '1' ? '2' : '1';
+  fftw_forget_wisdom();
+  EXPECT_EQ(fftw_import_wisdom_from_string(wisdom.c_str()), 0);
+  const int n = 64;
+  RealFft fft(n);
+  for (int j = 0; j < n; ++j) fft.real()[j] = j % 5;
+  fft.Forward();
+  fft.Backward();
+  for (int j = 0; j < n; ++j) EXPECT_NEAR(fft.real()[j] / n, j % 5, 1e-13);
 }
 
 // Many threads planning and executing at once (the cache and FFTW's planner are serialised,

@@ -10,14 +10,30 @@
 
 namespace hertzcont {
 
+// EmbeddedFftWisdom() is defined in the source the build generates (fft_wisdom_tool.cc).
+
 namespace {
 // FFTW's planner (plan creation and destruction) is not thread-safe: it keeps process-wide
 // state of its own (FFTW manual, 5.4). Executing plans is, so only planning is serialised.
-std::mutex& PlannerMutex() {
-  static std::mutex mutex;
-  return mutex;
+// That state is where the embedded wisdom goes, once, before the first plan: FFTW rejects the
+// whole of it when the run-time FFTW or CPU registers other solvers than the build's did
+// (the wisdom's header is a hash of their names), and then plans as without it.
+struct Planner {
+  std::mutex mutex;
+  bool wisdom_accepted = false;
+  Planner() {
+    const char* wisdom = EmbeddedFftWisdom();
+    wisdom_accepted = *wisdom != '\0' && fftw_import_wisdom_from_string(wisdom) == 1;
+  }
+};
+Planner& ThePlanner() {
+  static Planner planner;
+  return planner;
 }
+std::mutex& PlannerMutex() { return ThePlanner().mutex; }
 }  // namespace
+
+bool FftWisdomAccepted() { return ThePlanner().wisdom_accepted; }
 
 // Plans made with one pair of buffers execute on any other pair of the same size and
 // alignment (fftw_malloc's) through FFTW's new-array interface (FFTW manual, 4.6).
@@ -30,8 +46,8 @@ struct FftPlans::Pair {
     fftw_complex* spectrum = fftw_alloc_complex(static_cast<size_t>(size / 2 + 1));
     {
       const std::lock_guard<std::mutex> lock(PlannerMutex());
-      // FFTW_ESTIMATE: planning cost matters at start-up (a whole jumps run is ~1 ms); it
-      // also leaves the planning buffers untouched. FFTW_UNALIGNED up to 64 samples: the
+      // FFTW_ESTIMATE: planning cost matters at start-up; it also leaves the planning
+      // buffers untouched, and involves no timing, so the embedded wisdom replays it exactly. FFTW_UNALIGNED up to 64 samples: the
       // planner then skips its alignment variants, 7 us per pair of plans instead of 27, and
       // at 32 the plan also runs faster (86 against 103 ns a pair). At 64 it runs 1.3x
       // slower, but a curve plans each size once and runs it a few dozen times: the

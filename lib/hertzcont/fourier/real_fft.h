@@ -34,10 +34,19 @@ class RealFft {
   std::unique_ptr<Buffers> buffers_;
 };
 
+/// Whether FFTW took the wisdom built into the library (the planner's choices for the sample
+/// counts harmonic balance uses, 16 to 16384, made by the FFTW linked at build time). When
+/// it did, planning those sizes takes microseconds instead of milliseconds; when it did not
+/// (another FFTW or CPU at run time), FFTW plans as usual, to the same transforms.
+bool FftWisdomAccepted();
+/// That wisdom, as FFTW's text (fftw_import_wisdom_from_string); empty in the tool that makes it.
+const char* EmbeddedFftWisdom();
+
 /// A cache of FFTW plans by size, owned by the caller and shared by the problems it is given
 /// to (HarmonicBalanceOptions::fft_plans), so that tracing many curves plans each size once:
-/// FFTW's planner costs ~8 us per plan even with FFTW_ESTIMATE, two per size, about a tenth
-/// of a benchmark curve. Thread-safe; the plans live as long as the cache.
+/// FFTW's planner costs ~8 us per plan of a size it has planned before (and far more for a
+/// new one without wisdom), two per size, about a tenth of a benchmark curve. Thread-safe;
+/// the plans live as long as the cache.
 class FftPlans {
  public:
   FftPlans();
