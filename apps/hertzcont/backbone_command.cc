@@ -13,9 +13,10 @@ namespace {
 
 class BackboneCommand final : public Command {
  public:
+  const char* name() const override { return "backbone"; }
   CLI::App* Register(CLI::App& app) override {
     CLI::App* sub = app.add_subcommand(
-        "backbone", "undamped free vibration: frequency omega0 and maximum against amplitude");
+        name(), "undamped free vibration: frequency omega0 and maximum against amplitude");
     sub->add_option("--alpha", alpha_,
                     "free-vibration amplitude: start at eta = -alpha (0 < alpha <= 1.5); "
                     "without it, a table over alpha = 0.1 .. 1.5");

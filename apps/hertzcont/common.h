@@ -27,6 +27,7 @@ void RequireOption(bool ok, const std::string& option, double value, const std::
 class Command {
  public:
   virtual ~Command() = default;
+  virtual const char* name() const = 0;  ///< the subcommand's name on the command line
   virtual CLI::App* Register(CLI::App& app) = 0;
   /// Returns the exit status; throws std::invalid_argument on bad input, NotConverged.
   virtual int Run() = 0;

@@ -14,9 +14,10 @@ namespace {
 
 class ContactLossCommand final : public Command {
  public:
+  const char* name() const override { return "contact-loss"; }
   CLI::App* Register(CLI::App& app) override {
     CLI::App* sub = app.add_subcommand(
-        "contact-loss", "the forcing at which the sphere starts to bounce: boundary sigma_c(omega), sigma_star");
+        name(), "the forcing at which the sphere starts to bounce: boundary sigma_c(omega), sigma_star");
     sub->add_option("--zeta", zeta_, "damping ratio (default: the rig's)");
     sub->add_option("--omega-min", omega_min_, "boundary traced from")->capture_default_str();
     sub->add_option("--omega-max", omega_max_, "boundary traced to")->capture_default_str();

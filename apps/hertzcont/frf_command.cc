@@ -164,9 +164,10 @@ class ResponseCommandBase : public Command {
 
 class FrfCommand final : public ResponseCommandBase {
  public:
+  const char* name() const override { return "frf"; }
   CLI::App* Register(CLI::App& app) override {
     CLI::App* sub = app.add_subcommand(
-        "frf", "frequency-response curve by continuation: branches, folds, grazing, stability");
+        name(), "frequency-response curve by continuation: branches, folds, grazing, stability");
     RegisterCommon(sub);
     sub->add_option("--omega-min", omega_min_, "start of the frequency range")->capture_default_str();
     sub->add_option("--omega-max", omega_max_, "end of the frequency range")->capture_default_str();
@@ -375,8 +376,9 @@ class FrfCommand final : public ResponseCommandBase {
 
 class JumpsCommand final : public ResponseCommandBase {
  public:
+  const char* name() const override { return "jumps"; }
   CLI::App* Register(CLI::App& app) override {
-    CLI::App* sub = app.add_subcommand("jumps", "the two jump frequencies (folds) of the resonance");
+    CLI::App* sub = app.add_subcommand(name(), "the two jump frequencies (folds) of the resonance");
     RegisterCommon(sub);
     sub->add_option("--sigma-min", sigma_min_, "fold locus over a forcing range (two-parameter)");
     sub->add_option("--sigma-max", sigma_max_, "fold locus over a forcing range (two-parameter)");
@@ -542,9 +544,10 @@ class JumpsCommand final : public ResponseCommandBase {
 
 class FloquetCommand final : public ResponseCommandBase {
  public:
+  const char* name() const override { return "floquet"; }
   CLI::App* Register(CLI::App& app) override {
     CLI::App* sub = app.add_subcommand(
-        "floquet", "every periodic orbit at one frequency, with its Floquet multipliers (shooting)");
+        name(), "every periodic orbit at one frequency, with its Floquet multipliers (shooting)");
     RegisterCommon(sub);
     sub->add_option("--omega", omega_, "excitation frequency over omega_N")->required();
     sub->add_option("--omega-min", omega_min_, "start of the traced range")->capture_default_str();

@@ -9,9 +9,10 @@ namespace {
 
 class PhysicalCommand final : public Command {
  public:
+  const char* name() const override { return "physical"; }
   CLI::App* Register(CLI::App& app) override {
     CLI::App* sub = app.add_subcommand(
-        "physical", "reduce a rig in SI units to the model: k, k', z0, omega_N, f_N, zeta");
+        name(), "reduce a rig in SI units to the model: k, k', z0, omega_N, f_N, zeta");
     rig_.Register(sub);
     sub->add_flag("--json", json_, "one JSON document on stdout");
     return sub;

@@ -34,9 +34,10 @@ struct Row {
 
 class SimulateCommand final : public Command {
  public:
+  const char* name() const override { return "simulate"; }
   CLI::App* Register(CLI::App& app) override {
     CLI::App* sub = app.add_subcommand(
-        "simulate", "time integration (CVODE): a transient or a steady state, CSV time series");
+        name(), "time integration (CVODE): a transient or a steady state, CSV time series");
     sub->add_option("--sigma", sigma_, "forcing amplitude Fe/Fs (default: the paper's 0.018 rms)");
     sub->add_option("--zeta", zeta_, "damping ratio (default: the rig's)");
     sub->add_option("--omega", omega_, "excitation frequency over omega_N")->capture_default_str();

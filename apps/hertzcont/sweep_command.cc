@@ -11,9 +11,10 @@ namespace {
 
 class SweepCommand final : public Command {
  public:
+  const char* name() const override { return "sweep"; }
   CLI::App* Register(CLI::App& app) override {
     CLI::App* sub = app.add_subcommand(
-        "sweep", "stepped-sine scan by time integration (CVODE), harmonics by FFTW, jumps flagged");
+        name(), "stepped-sine scan by time integration (CVODE), harmonics by FFTW, jumps flagged");
     sub->add_option("--sigma", sigma_, "forcing amplitude Fe/Fs (default: the paper's 0.018 rms)");
     sub->add_option("--zeta", zeta_, "damping ratio (default: the rig's)");
     sub->add_option("--omega-min", omega_min_, "lowest frequency")->capture_default_str();

@@ -122,6 +122,27 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
   }
 }
 
+// Only the named subcommand is registered for a run (main.cc): the top-level help must
+// still list them all, each must still parse its own options, and an unknown name must
+// still be refused.
+TEST(Cli, HelpListsEverySubcommandAndEachParsesItsOwnOptions) {
+  const Result top = RunCli("--help");
+  EXPECT_EQ(top.status, 0);
+  for (const char* name : {"physical", "backbone", "frf", "jumps", "floquet", "contact-loss",
+                           "sweep", "simulate"}) {
+    EXPECT_NE(top.out.find(std::string("  ") + name + " "), std::string::npos) << name;
+    const Result help = RunCli(std::string(name) + " --help");
+    EXPECT_EQ(help.status, 0) << name;
+    EXPECT_NE(help.out.find(std::string("Usage: ") + HERTZCONT_CLI + " " + name), std::string::npos)
+        << name << ": " << help.out;
+    EXPECT_NE(help.out.find("--json"), std::string::npos) << name;
+  }
+  const Result unknown = RunCli("frof");
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_EQ(Lines(unknown.err), 1) << unknown.err;
+  EXPECT_EQ(RunCli("jumps --no-such-option").status, 2);
+}
+
 TEST(Cli, NonConvergenceExitsThreeAndPrintsNoNumbers) {
   const Result r = RunCli("simulate --steady-state --max-periods 3 --json");
   EXPECT_EQ(r.status, 3) << r.err;
