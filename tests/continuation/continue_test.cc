@@ -207,6 +207,50 @@ TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
   EXPECT_NEAR(folds[1], 0.983393310361, 1e-9);
 }
 
+TEST(Continue, FoldEventsLieOnTheBranchWithTheirNullVectors) {
+  // The benchmark curve as the frequency response traces it (adaptive H). A fold's point may
+  // be extrapolated from the last corrected point of its location along the tangent, and its
+  // tangent from the last two (when the secant's last step is short enough for both to be
+  // below their tolerances): each fold must still be a zero of the residual, with its tangent
+  // the unit null vector of [F_u F_lambda] there (Eigen's full-pivot LU of the Jacobian
+  // evaluated afresh) and that null vector's lambda component zero. 1e-11: the corrector's
+  // tolerance. Measured: residuals 8e-16; tangents 1.7e-14 off with the extrapolation, 5e-16
+  // without (a tangent moved along the curve's own direction instead, 5e-10 off, fails).
+  const HertzContact model(0.005);
+  HarmonicBalanceOptions hb_options;
+  hb_options.hill_harmonics = 0;
+  HarmonicBalance problem(model, HertzContact::Load(0.013, 0.0), hb_options);
+  ContinuationOptions options;
+  options.lambda_min = 0.85;
+  options.lambda_max = 1.1;
+  options.max_lambda_step = 0.025;
+  const Branch branch =
+      Continue(problem, problem.LinearGuess(Vector::Zero(1), 0.85), 0.85, options);
+  ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
+      << branch.summary.BriefReport();
+  int folds = 0;
+  for (const Event& e : branch.events) {
+    if (e.type != EventType::kFold) continue;
+    ++folds;
+    EXPECT_TRUE(e.located);
+    const int n = static_cast<int>(e.point.u.size());
+    problem.SetHarmonics((n - 1) / 2);
+    Vector f, jl;
+    Matrix ju;
+    ASSERT_TRUE(problem.Evaluate(e.point.u, e.point.lambda, &f, &ju, &jl));
+    EXPECT_LT(f.lpNorm<Eigen::Infinity>(), 1e-11) << e.point.lambda;
+    Matrix bordered(n + 1, n + 1);
+    bordered.topLeftCorner(n, n) = ju;
+    bordered.topRightCorner(n, 1) = jl;
+    bordered.row(n) = e.point.tangent.transpose();
+    Vector null = bordered.fullPivLu().solve(Vector::Unit(n + 1, n));
+    null.normalize();
+    EXPECT_LT((null - e.point.tangent).lpNorm<Eigen::Infinity>(), 1e-11) << e.point.lambda;
+    EXPECT_LT(std::abs(null[n]), 1e-11) << e.point.lambda;
+  }
+  EXPECT_EQ(folds, 2);
+}
+
 TEST(Continue, LocatesTheBranchPointOnBothCrossingBranches) {
   Transcritical problem;
   ContinuationOptions options;

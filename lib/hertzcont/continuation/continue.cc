@@ -486,6 +486,15 @@ struct Segment {
            (-2 * x3 + 3 * x2) * (*yb)[i] + (x3 - x2) * s_end * (*tb)[i];
   }
 
+  // d/ds of ta . Predictor(s): the corrected point y(s) lies on the hyperplane
+  // ta . (y - Predictor(s)) = 0, so it moves along its tangent t at ta . y'(s) = this.
+  double AdvanceRate(double s) const {
+    if (yb == nullptr || s_end <= 0.0) return 1.0;
+    const double x = s / s_end, x2 = x * x;
+    return ((6 * x2 - 6 * x) * ta.dot(ya) + (-6 * x2 + 6 * x) * ta.dot(*yb)) / s_end +
+           (3 * x2 - 4 * x + 1) + (3 * x2 - 2 * x) * ta.dot(*tb);
+  }
+
   bool At(double s, Vector* y, Vector* t, int* orientation = nullptr,
           double* log_abs_det = nullptr) const {
     int iterations = 0;
@@ -505,14 +514,25 @@ struct Segment {
 // stays inside the bracket, else Illinois false position on the bracket. (Illinois alone
 // took one correction more at the benchmark curve's upper fold: with one end of the bracket
 // stale it overshot, where the secant through the two latest estimates lands on the root.)
-template <typename G>
+// When `may_extrapolate(s, s_last, s_older)` accepts the secant's next estimate s, taken from
+// the two latest estimates, the root is returned there without evaluating g (*extrapolated):
+// the caller then extrapolates what it needs from the latest estimate.
+template <typename G, typename X>
 bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance, double* root,
-              double* bracket, double value_tolerance = 0.0) {
+              double* bracket, double value_tolerance, X&& may_extrapolate, bool* extrapolated) {
+  *extrapolated = false;
   int side = 0;
   double previous = INFINITY;
   double s_older = a, g_older = ga, s_last = b, g_last = gb;  // the last two estimates
   for (int iteration = 0; iteration < 80; ++iteration) {
     double s = g_last != g_older ? s_last - g_last * (s_last - s_older) / (g_last - g_older) : NAN;
+    // From the third estimate on both latest ones are estimates, not the bracket's ends.
+    if (iteration >= 2 && s > a && s < b && may_extrapolate(s, s_last, s_older)) {
+      *root = s;
+      *bracket = b - a;
+      *extrapolated = true;
+      return true;
+    }
     if (!(s > a && s < b)) s = (a * gb - b * ga) / (gb - ga);
     if (!(s > a && s < b)) s = 0.5 * (a + b);
     double gs;
@@ -662,6 +682,8 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
   for (const auto& [which, values] : SignChanges(options, a, b)) {
     Vector y, t;
     double last_s = NAN;  // the root is usually the last point evaluated: no re-correction
+    Vector t_before;      // the tangent at the estimate before that, at before_s
+    double before_s = NAN;
     // If the location fails (a corrector inside the segment stalls on a noisy residual), the
     // event is reported, unlocated, at the corrected point where the test function was
     // smallest, the segment's ends included: a fold's end point often lies close to it.
@@ -671,6 +693,8 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     Vector best_y, best_t;
     int orientation = 0, best_orientation = 0;
     const auto g = [&](double s, double* value) {
+      before_s = last_s;
+      t_before.swap(t);  // t is overwritten next (two buffers, swapped: no allocation)
       last_s = NAN;
       if (!segment.At(s, &y, &t, &orientation)) return false;
       last_s = s;
@@ -683,16 +707,33 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
       }
       return true;
     };
+    // A fold's last secant step is often far shorter than the one before it (the secant
+    // converges superlinearly): the point there is then the latest corrected point moved
+    // along its tangent by step x dy/ds, off the branch by about curvature x speed x step^2 / 2,
+    // and the tangent is extrapolated linearly from the latest two, off by about
+    // curvature^2 x step x the step before. Both must lie far below what a corrector there
+    // would leave. That saves each of the benchmark curve's folds its last corrector.
+    // (Measured against fresh null vectors: 1.7e-14 off, docs/performance.md.)
+    const auto may_extrapolate = [&](double s, double s_last, double s_older) {
+      if (which != -1 || s_last != last_s || s_older != before_s) return false;
+      const double step = std::abs(s - s_last), previous = std::abs(s_last - s_older);
+      // |dt/ds| and |dy/ds| in the segment's parameter s (not the arclength).
+      const double curvature = (t - t_before).norm() / previous;
+      const double speed = std::abs(segment.AdvanceRate(s_last) / segment.ta.dot(t));
+      return step <= 1e-2 * previous &&
+             0.5 * curvature * speed * step * step <= 1e-3 * options.newton_tolerance &&
+             curvature * curvature * step * previous <= options.fold_tangent_tolerance;
+    };
     double root = 0.5 * h, bracket = h;
     // At a fold lambda is stationary: lambda(s) - lambda_fold ~ t_lambda^2 / (2 lambda''), so a
     // tangent component below fold_tangent_tolerance pins lambda far below it.
     const double value_tolerance = which == -1 ? options.fold_tangent_tolerance : 0.0;
-    bool found = false;
+    bool found = false, extrapolated = false;
     if (which == -2) {
       found = LocateBranchPoint(problem, segment, options, h, values.first, &best, &root, &bracket);
     } else {
       found = FindRoot(g, 0.0, values.first, h, values.second, options.event_tolerance, &root,
-                       &bracket, value_tolerance);
+                       &bracket, value_tolerance, may_extrapolate, &extrapolated);
     }
     Event event;
     event.type = which == -1   ? EventType::kFold
@@ -704,6 +745,14 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     event.bracket = bracket;
     if (which == -2) {
       event.point = best;  // interpolated: a corrector there would be the likeliest to fail
+    } else if (found && extrapolated) {
+      const double step = root - last_s;
+      const Vector dt_ds = (t - t_before) / (last_s - before_s);
+      y += step * segment.AdvanceRate(last_s) / segment.ta.dot(t) * t;
+      t += step * dt_ds;
+      t.normalize();
+      event.point = MakePoint(problem, y, t, 0);
+      event.point.orientation = orientation;  // no branch point between the two
     } else if (found && (root == last_s || segment.At(root, &y, &t, &orientation))) {
       event.point = MakePoint(problem, y, t, 0);
       event.point.orientation = orientation;
