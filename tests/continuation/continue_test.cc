@@ -159,6 +159,32 @@ TEST(Continue, ChordStepsGiveTheSameFoldsWithFewerFactorisations) {
   EXPECT_EQ(newton.summary.evaluations, newton.summary.factorisations);
 }
 
+// The benchmark curve (sigma = 0.013, zeta = 0.005, omega in [0.85, 1.1]) by the driver.
+Branch BenchmarkCurve(HarmonicBalance& problem) {
+  ContinuationOptions options;
+  options.lambda_min = 0.85;
+  options.lambda_max = 1.1;
+  options.max_lambda_step = 0.025;
+  return Continue(problem, problem.LinearGuess(Vector::Zero(1), 0.85), 0.85, options);
+}
+
+// The unit null vector of [F_u F_lambda] at (u, lambda), independently of the driver: Eigen's
+// full-pivot LU of the Jacobian evaluated afresh, bordered by `border` (null . border > 0).
+// Also the residual's inf-norm there.
+Vector FreshNullVector(const HarmonicBalance& problem, const Vector& u, double lambda,
+                       const Vector& border, double* residual) {
+  const int n = static_cast<int>(u.size());
+  Vector f, jl;
+  Matrix ju;
+  EXPECT_TRUE(problem.Evaluate(u, lambda, &f, &ju, &jl));
+  *residual = f.lpNorm<Eigen::Infinity>();
+  Matrix bordered(n + 1, n + 1);
+  bordered.topLeftCorner(n, n) = ju;
+  bordered.topRightCorner(n, 1) = jl;
+  bordered.row(n) = border.transpose();
+  return bordered.fullPivLu().solve(Vector::Unit(n + 1, n)).normalized();
+}
+
 TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
   // Harmonic balance at H = 16 (33 unknowns): after chord steps the driver refines the held
   // factorisation's null vector at each point instead of factorising there, to 1e-9 at the
@@ -171,27 +197,14 @@ TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
   hb_options.adaptive = false;
   hb_options.hill_harmonics = 0;
   HarmonicBalance problem(model, HertzContact::Load(0.013, 0.0), hb_options);
-  ContinuationOptions options;
-  options.lambda_min = 0.85;
-  options.lambda_max = 1.1;
-  options.max_lambda_step = 0.025;
-  const Branch branch =
-      Continue(problem, problem.LinearGuess(Vector::Zero(1), 0.85), 0.85, options);
+  const Branch branch = BenchmarkCurve(problem);
   ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
       << branch.summary.BriefReport();
-  const int n = problem.num_unknowns();
-  ASSERT_GE(n, 30);
+  ASSERT_GE(problem.num_unknowns(), 30);
   double largest = 0.0;
   for (const BranchPoint& p : branch.points) {
-    Vector f, jl;
-    Matrix ju;
-    ASSERT_TRUE(problem.Evaluate(p.u, p.lambda, &f, &ju, &jl));
-    Matrix bordered(n + 1, n + 1);
-    bordered.topLeftCorner(n, n) = ju;
-    bordered.topRightCorner(n, 1) = jl;
-    bordered.row(n) = p.tangent.transpose();
-    Vector null = bordered.fullPivLu().solve(Vector::Unit(n + 1, n));
-    null.normalize();
+    double residual;
+    const Vector null = FreshNullVector(problem, p.u, p.lambda, p.tangent, &residual);
     largest = std::max(largest, (null - p.tangent).lpNorm<Eigen::Infinity>());
   }
   EXPECT_LT(largest, 1e-8);
@@ -220,12 +233,7 @@ TEST(Continue, FoldEventsLieOnTheBranchWithTheirNullVectors) {
   HarmonicBalanceOptions hb_options;
   hb_options.hill_harmonics = 0;
   HarmonicBalance problem(model, HertzContact::Load(0.013, 0.0), hb_options);
-  ContinuationOptions options;
-  options.lambda_min = 0.85;
-  options.lambda_max = 1.1;
-  options.max_lambda_step = 0.025;
-  const Branch branch =
-      Continue(problem, problem.LinearGuess(Vector::Zero(1), 0.85), 0.85, options);
+  const Branch branch = BenchmarkCurve(problem);
   ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
       << branch.summary.BriefReport();
   int folds = 0;
@@ -235,16 +243,10 @@ TEST(Continue, FoldEventsLieOnTheBranchWithTheirNullVectors) {
     EXPECT_TRUE(e.located);
     const int n = static_cast<int>(e.point.u.size());
     problem.SetHarmonics((n - 1) / 2);
-    Vector f, jl;
-    Matrix ju;
-    ASSERT_TRUE(problem.Evaluate(e.point.u, e.point.lambda, &f, &ju, &jl));
-    EXPECT_LT(f.lpNorm<Eigen::Infinity>(), 1e-11) << e.point.lambda;
-    Matrix bordered(n + 1, n + 1);
-    bordered.topLeftCorner(n, n) = ju;
-    bordered.topRightCorner(n, 1) = jl;
-    bordered.row(n) = e.point.tangent.transpose();
-    Vector null = bordered.fullPivLu().solve(Vector::Unit(n + 1, n));
-    null.normalize();
+    double residual;
+    const Vector null = FreshNullVector(problem, e.point.u, e.point.lambda, e.point.tangent,
+                                        &residual);
+    EXPECT_LT(residual, 1e-11) << e.point.lambda;
     EXPECT_LT((null - e.point.tangent).lpNorm<Eigen::Infinity>(), 1e-11) << e.point.lambda;
     EXPECT_LT(std::abs(null[n]), 1e-11) << e.point.lambda;
   }
