@@ -495,6 +495,25 @@ struct Segment {
            (3 * x2 - 4 * x + 1) + (3 * x2 - 2 * x) * ta.dot(*tb);
   }
 
+  // Where the interpolant's lambda component (the last) is stationary, in (0, s_end), or NaN:
+  // a fold's first estimate. The linear interpolation of the ends' tangents reads only their
+  // lambda components; this also reads how far lambda moved between the ends.
+  double StationaryLambda() const {
+    if (yb == nullptr || s_end <= 0.0) return NAN;
+    const Eigen::Index l = ya.size() - 1;
+    // s_end dP_l/ds = 6 x (1 - x) (lb - la) + s_end ((3x^2 - 4x + 1) ta_l + (3x^2 - 2x) tb_l).
+    const double rise = (*yb)[l] - ya[l], p = s_end * ta[l], q = s_end * (*tb)[l];
+    const double c2 = -6.0 * rise + 3.0 * p + 3.0 * q, c1 = 6.0 * rise - 4.0 * p - 2.0 * q, c0 = p;
+    const double discriminant = c1 * c1 - 4.0 * c2 * c0;
+    if (!(discriminant >= 0.0)) return NAN;
+    // The root in (0, 1), computed without cancellation.
+    const double w = -0.5 * (c1 + std::copysign(std::sqrt(discriminant), c1));
+    for (const double x : {w / c2, c0 / w}) {
+      if (x > 0.0 && x < 1.0) return x * s_end;
+    }
+    return NAN;
+  }
+
   bool At(double s, Vector* y, Vector* t, int* orientation = nullptr,
           double* log_abs_det = nullptr) const {
     int iterations = 0;
@@ -517,15 +536,18 @@ struct Segment {
 // When `may_extrapolate(s, s_last, s_older)` accepts the secant's next estimate s, taken from
 // the two latest estimates, the root is returned there without evaluating g (*extrapolated):
 // the caller then extrapolates what it needs from the latest estimate.
+// A first estimate inside the bracket (else NaN) replaces the first secant step.
 template <typename G, typename X>
 bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance, double* root,
-              double* bracket, double value_tolerance, X&& may_extrapolate, bool* extrapolated) {
+              double* bracket, double value_tolerance, X&& may_extrapolate, bool* extrapolated,
+              double first_estimate = NAN) {
   *extrapolated = false;
   int side = 0;
   double previous = INFINITY;
   double s_older = a, g_older = ga, s_last = b, g_last = gb;  // the last two estimates
   for (int iteration = 0; iteration < 80; ++iteration) {
     double s = g_last != g_older ? s_last - g_last * (s_last - s_older) / (g_last - g_older) : NAN;
+    if (iteration == 0 && first_estimate > a && first_estimate < b) s = first_estimate;
     // From the third estimate on both latest ones are estimates, not the bracket's ends.
     if (iteration >= 2 && s > a && s < b && may_extrapolate(s, s_last, s_older)) {
       *root = s;
@@ -733,7 +755,8 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
       found = LocateBranchPoint(problem, segment, options, h, values.first, &best, &root, &bracket);
     } else {
       found = FindRoot(g, 0.0, values.first, h, values.second, options.event_tolerance, &root,
-                       &bracket, value_tolerance, may_extrapolate, &extrapolated);
+                       &bracket, value_tolerance, may_extrapolate, &extrapolated,
+                       which == -1 ? segment.StationaryLambda() : NAN);
     }
     Event event;
     event.type = which == -1   ? EventType::kFold
