@@ -178,11 +178,12 @@ void FillBordered(Workspace& ws, const Vector& border) {
   ws.bordered.row(n) = border.transpose();
 }
 
-// Evaluates residual and Jacobian at y and factorises [F_u F_lambda; border^T] there.
+// Evaluates residual and Jacobian at y (unless the workspace already holds them there:
+// `evaluated`) and factorises [F_u F_lambda; border^T] there.
 bool Factorise(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
-               const Vector& border) {
+               const Vector& border, bool evaluated = false) {
   ws.factored = false;
-  if (!Evaluate(problem, ws, y)) return false;
+  if (!evaluated && !Evaluate(problem, ws, y)) return false;
   FillBordered(ws, border);
   ++ws.factorisations;
   if (!ws.lu.compute(&ws.bordered)) return false;
@@ -354,15 +355,19 @@ bool NullVectorOfFactorisation(Workspace& ws, Vector* t) {
 // refinement t -= B'^-1 [A(y) t; 0] keeps border . t and contracts by about
 // |B'^-1 (A(y) - A(y'))| (0.01-0.05 per step when y' lies within a corrector's last steps of
 // y, 0.12 from the last point's factorisation on the benchmark curve); one that does not
-// contract fast returns false, and the caller factorises at y. It stops once a correction is
-// below `tolerance` and a thousandth of the tangent's lambda component (whose sign marks
-// folds), or at the rounding floor of A(y) t, where a factorisation at y leaves its tangent.
+// contract fast returns false, and the caller factorises at y (with the Jacobian evaluated
+// here, when *evaluated). It stops once a correction is below `tolerance` and a thousandth of
+// the tangent's lambda component (whose sign marks folds), or at the rounding floor of
+// A(y) t, where a factorisation at y leaves its tangent.
 bool RefinedNullVector(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
-                       double tolerance, Vector* t) {
+                       double tolerance, Vector* t, bool* evaluated) {
   // Contraction demanded of each step, and the largest step still taken as rounding noise
   // once the contraction stalls (a tangent from a factorisation is good to about cond eps).
   constexpr double kContraction = 0.25, kFloor = 1e-11;
-  if (!NullVectorOfFactorisation(ws, t) || !Evaluate(problem, ws, y)) return false;
+  *evaluated = false;
+  if (!NullVectorOfFactorisation(ws, t)) return false;
+  if (!Evaluate(problem, ws, y)) return false;
+  *evaluated = true;
   const int n = ws.n;
   double previous = INFINITY;
   for (int k = 0; k < 10; ++k) {
@@ -405,11 +410,12 @@ bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, c
   constexpr int kRefineFrom = 29;
   constexpr double kShortDrift = 1e-4;
   if (ws.factored && ws.drift <= tolerance) return NullVectorOfFactorisation(ws, t);
+  bool evaluated = false;
   if (!determinant_at_y && ws.factored && (ws.n >= kRefineFrom || ws.drift <= kShortDrift) &&
-      RefinedNullVector(problem, ws, y, tolerance, t)) {
+      RefinedNullVector(problem, ws, y, tolerance, t, &evaluated)) {
     return true;
   }
-  return Factorise(problem, ws, y, border) && NullVectorOfFactorisation(ws, t);
+  return Factorise(problem, ws, y, border, evaluated) && NullVectorOfFactorisation(ws, t);
 }
 
 // Tangent accuracies: at the branch's points, for the predictor, the step control and the
