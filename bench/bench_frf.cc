@@ -1,7 +1,9 @@
 // bench_frf: the benchmark curve sigma = 0.013, zeta = 0.005 on omega in [0.85, 1.1] by
 // harmonic balance and continuation, against a brute-force stepped-sine CVODE sweep that
 // locates the same two jumps to a frequency step of 1e-3, all in one run. Quote medians
-// (--benchmark_repetitions=5 --benchmark_report_aggregates_only=true); docs/performance.md.
+// (--benchmark_repetitions=5 --benchmark_report_aggregates_only=true); on a machine whose
+// speed drifts, add --benchmark_enable_random_interleaving=true so that the curve and the
+// sweep see the same phases (docs/performance.md).
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <fftw3.h>
@@ -158,11 +160,19 @@ BENCHMARK(BM_EmptyProcess)->Unit(benchmark::kMillisecond);
 void PlanJumpsSizes() {
   for (const int n : {64, 32, 128}) benchmark::DoNotOptimize(hertzcont::RealFft(n).size());
 }
+// Both leave the embedded wisdom in place again, as every other benchmark has it.
+void RestoreWisdom(benchmark::State& state) {
+  fftw_forget_wisdom();
+  if (fftw_import_wisdom_from_string(hertzcont::EmbeddedFftWisdom()) != 1) {
+    state.SkipWithError("the embedded wisdom was refused");
+  }
+}
 void BM_PlanningWithoutWisdom(benchmark::State& state) {
   for (auto _ : state) {
     fftw_forget_wisdom();
     PlanJumpsSizes();
   }
+  RestoreWisdom(state);
 }
 BENCHMARK(BM_PlanningWithoutWisdom)->Unit(benchmark::kMicrosecond);
 void BM_PlanningFromEmbeddedWisdom(benchmark::State& state) {
@@ -173,6 +183,7 @@ void BM_PlanningFromEmbeddedWisdom(benchmark::State& state) {
     }
     PlanJumpsSizes();
   }
+  RestoreWisdom(state);
 }
 BENCHMARK(BM_PlanningFromEmbeddedWisdom)->Unit(benchmark::kMicrosecond);
 

@@ -47,8 +47,9 @@ struct FftPlans::Pair {
     {
       const std::lock_guard<std::mutex> lock(PlannerMutex());
       // FFTW_ESTIMATE: planning cost matters at start-up; it also leaves the planning
-      // buffers untouched, and involves no timing, so the embedded wisdom replays it exactly. FFTW_UNALIGNED up to 64 samples: the
-      // planner then skips its alignment variants, 7 us per pair of plans instead of 27, and
+      // buffers untouched, and involves no timing, so the embedded wisdom replays it
+      // exactly. FFTW_UNALIGNED up to 64 samples: the planner then skips its alignment
+      // variants (for a size planned before, 7 us per pair of plans instead of 27), and
       // at 32 the plan also runs faster (86 against 103 ns a pair). At 64 it runs 1.3x
       // slower, but a curve plans each size once and runs it a few dozen times: the
       // benchmark curve is 4 % faster with the flag up to 64 than up to 32, and 2 % with it
