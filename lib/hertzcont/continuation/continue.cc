@@ -492,13 +492,16 @@ struct Segment {
            (-2 * x3 + 3 * x2) * (*yb)[i] + (x3 - x2) * s_end * (*tb)[i];
   }
 
-  // d/ds of ta . Predictor(s): the corrected point y(s) lies on the hyperplane
-  // ta . (y - Predictor(s)) = 0, so it moves along its tangent t at ta . y'(s) = this.
-  double AdvanceRate(double s) const {
-    if (yb == nullptr || s_end <= 0.0) return 1.0;
-    const double x = s / s_end, x2 = x * x;
-    return ((6 * x2 - 6 * x) * ta.dot(ya) + (-6 * x2 + 6 * x) * ta.dot(*yb)) / s_end +
-           (3 * x2 - 4 * x + 1) + (3 * x2 - 2 * x) * ta.dot(*tb);
+  // dy/ds = Speed(s, t) t at the corrected point y(s) with tangent t: y(s) lies on the
+  // hyperplane ta . (y - Predictor(s)) = 0, so ta . y'(s) = d/ds (ta . Predictor(s)).
+  double Speed(double s, const Vector& t) const {
+    double advance = 1.0;  // the tangent line's
+    if (yb != nullptr && s_end > 0.0) {
+      const double x = s / s_end, x2 = x * x;
+      advance = ((6 * x2 - 6 * x) * ta.dot(ya) + (-6 * x2 + 6 * x) * ta.dot(*yb)) / s_end +
+                (3 * x2 - 4 * x + 1) + (3 * x2 - 2 * x) * ta.dot(*tb);
+    }
+    return advance / ta.dot(t);
   }
 
   // Where the interpolant's lambda component (the last) is stationary, in (0, s_end), or NaN:
@@ -747,7 +750,7 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
       const double step = std::abs(s - s_last), previous = std::abs(s_last - s_older);
       // |dt/ds| and |dy/ds| in the segment's parameter s (not the arclength).
       const double curvature = (t - t_before).norm() / previous;
-      const double speed = std::abs(segment.AdvanceRate(s_last) / segment.ta.dot(t));
+      const double speed = std::abs(segment.Speed(s_last, t));
       return step <= 1e-2 * previous &&
              0.5 * curvature * speed * step * step <= 1e-3 * options.newton_tolerance &&
              curvature * curvature * step * previous <= options.fold_tangent_tolerance;
@@ -777,7 +780,7 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     } else if (found && extrapolated) {
       const double step = root - last_s;
       const Vector dt_ds = (t - t_before) / (last_s - before_s);
-      y += step * segment.AdvanceRate(last_s) / segment.ta.dot(t) * t;
+      y += step * segment.Speed(last_s, t) * t;
       t += step * dt_ds;
       t.normalize();
       event.point = MakePoint(problem, y, t, 0);
