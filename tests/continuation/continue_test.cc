@@ -128,6 +128,67 @@ class ChordCubic final : public ContinuationProblem {
   Cubic cubic_;
 };
 
+// u_0 = lambda with a grazing-kind monitor u_0 - 0.4, in a discretisation that an event point
+// refines one level at a time: level L has L + 1 unknowns, the others held at k / 10
+// (Remap carries them). Its event point asks for kLevels refinements, more than a
+// harmonic-balance segment usually does; the point stays exactly known at every level.
+class RefiningLine final : public ContinuationProblem {
+ public:
+  static constexpr int kLevels = 6;
+  int num_unknowns() const override { return level_ + 1; }
+  bool Evaluate(const Vector& u, double lambda, Vector* f, Matrix* ju, Vector* jl) const override {
+    const int n = num_unknowns();
+    if (f != nullptr) {
+      f->resize(n);
+      (*f)[0] = u[0] - lambda;
+      for (int k = 1; k < n; ++k) (*f)[k] = u[k] - 0.1 * k;
+    }
+    if (ju != nullptr) *ju = Matrix::Identity(n, n);
+    if (jl != nullptr) *jl = -Vector::Unit(n, 0);
+    return true;
+  }
+  int num_monitors() const override { return 1; }
+  MonitorKind monitor_kind(int) const override { return MonitorKind::kGrazing; }
+  void Monitors(const Vector& u, double, Vector* values) const override {
+    *values = Vector::Constant(1, u[0] - 0.4);
+  }
+  bool Adapt(const Vector&, double, AdaptPurpose purpose) override {
+    if (purpose != AdaptPurpose::kEventPoint || level_ >= kLevels) return false;
+    ++level_;
+    return true;
+  }
+  Vector Remap(const Vector& v) const override {
+    Vector out(num_unknowns());
+    for (int k = 0; k < out.size(); ++k) out[k] = k < v.size() ? v[k] : 0.1 * k;
+    return out;
+  }
+  int level() const { return level_; }
+
+ private:
+  int level_ = 0;
+};
+
+TEST(Continue, AnEventThatAsksForManyRefinementsIsStillReported) {
+  // The driver refines and locates again until the event point asks for no more. With a
+  // bound of three passes the event, located on the third, was dropped once that pass asked
+  // for a fourth (a grazing orbit of the paper's rig, whose segment needed 11 -> 128
+  // harmonics). The grazing lies at lambda = 0.4 exactly on every level.
+  RefiningLine problem;
+  ContinuationOptions options;
+  options.lambda_min = 0.0;
+  options.lambda_max = 1.0;
+  options.initial_step = 0.3;
+  const Branch branch = Continue(problem, Vector::Zero(1), 0.0, options);
+  ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
+      << branch.summary.BriefReport();
+  ASSERT_EQ(branch.events.size(), 1u);
+  EXPECT_EQ(branch.events[0].type, EventType::kGrazing);
+  EXPECT_TRUE(branch.events[0].located);
+  EXPECT_NEAR(branch.events[0].point.lambda, 0.4, 1e-9);  // the event tolerance
+  EXPECT_EQ(branch.events[0].point.u.size(), RefiningLine::kLevels + 1);
+  EXPECT_EQ(problem.level(), RefiningLine::kLevels);
+}
+
 TEST(Continue, ChordStepsGiveTheSameFoldsWithFewerFactorisations) {
   ChordCubic problem;
   ContinuationOptions options = CubicWindow();

@@ -1119,8 +1119,13 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     if (options.locate_events && !SignChanges(options, branch.points.back(), point).empty()) {
       // Events are located at the end point's discretisation; if an event itself needs a
       // finer one (a fold or grazing orbit may be the hardest point of the segment), refine
-      // and locate again.
-      for (int pass = 0; pass < 3; ++pass) {
+      // and locate again. An event point is only ever refined, up to the problem's finest
+      // discretisation, so the passes end; the bound only guards against a problem that
+      // refines forever, and the events of the last pass stand. (A bound of three passes had
+      // dropped the events of a segment that asked for a fourth: a grazing orbit of the
+      // paper's rig whose segment started at 11 harmonics and needed 128.)
+      constexpr int kMaxPasses = 16;
+      for (int pass = 0;; ++pass) {
         BranchPoint start_point = branch.points.back();
         if (start_point.u.size() != problem.num_unknowns() && !carry(&start_point)) {
           return refinement_failed(start_point.lambda);
@@ -1131,7 +1136,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
         LocateEvents(problem, ws, options, start_point, point, s_end > 0.0 ? s_end : h_used,
                      index, &branch.events);
         bool refined = false;
-        for (size_t e = first; e < branch.events.size() && !refined; ++e) {
+        for (size_t e = first; e < branch.events.size() && !refined && pass + 1 < kMaxPasses; ++e) {
           refined = problem.Adapt(branch.events[e].point.u, branch.events[e].point.lambda,
                                   AdaptPurpose::kEventPoint);
         }
