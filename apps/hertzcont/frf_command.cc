@@ -37,6 +37,7 @@ nlohmann::json EventJson(const ResponseEvent& e, const RigScales& rig) {
   j["located"] = e.located;
   j["bracket"] = e.bracket;
   if (!e.jump.empty()) j["jump"] = e.jump;
+  if (!e.contact_loss.empty()) j["contact_loss"] = e.contact_loss;
   if (!e.multipliers.empty()) j["multipliers"] = MultipliersJson(e.multipliers);
   return j;
 }
@@ -368,8 +369,11 @@ class FrfCommand final : public ResponseCommandBase {
                   << " and the next point (not located to tolerance)\n";
         continue;
       }
-      std::cout << "grazing (contact loss begins): omega = " << Num(g.omega, 12) << " ("
-                << Num(scales.FrequencyHz(g.omega), 10) << " Hz)\n";
+      const std::string side = g.contact_loss == "below"   ? " (contact lost below it on its branch)"
+                               : g.contact_loss == "above" ? " (contact lost above it on its branch)"
+                                                           : "";
+      std::cout << "grazing: omega = " << Num(g.omega, 12) << " ("
+                << Num(scales.FrequencyHz(g.omega), 10) << " Hz)" << side << "\n";
     }
   }
 };

@@ -373,6 +373,21 @@ TEST(Cli, FrfJsonCsvAndPlot) {
   std::remove((stem + ".png").c_str());
 }
 
+TEST(Cli, FrfSaysOnWhichSideEachGrazingOrbitLosesContact) {
+  // The paper's rig: its resonance loses contact between two grazing orbits, one on each
+  // branch between the folds. Softening: the amplitude grows along both toward the jump-down
+  // fold at the lower omega, so both lose contact below themselves.
+  const std::string window = "frf --omega-min 0.9 --omega-max 1.0 --no-stability";
+  const Result r = RunCli(window + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["grazing"].size(), 2u);
+  for (const auto& g : j["grazing"]) EXPECT_EQ(g["contact_loss"], "below");
+  const Result text = RunCli(window);
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("(contact lost below it on its branch)"), std::string::npos) << text.out;
+}
+
 TEST(Cli, JumpsByShootingAgreeWithHarmonicBalance) {
   // Two periodic solvers under the same continuation: their folds agree to 1e-9 (measured
   // 1.2e-10, docs/validation.md).

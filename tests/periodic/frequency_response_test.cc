@@ -223,6 +223,18 @@ TEST(FrequencyResponse, ReportsGrazingWhenTheResonanceLosesContact) {
   EXPECT_TRUE(g.located);
   // Located on the series: eta_min = -3/2 to the bracket's accuracy.
   EXPECT_NEAR(g.orbit.eta_min, -1.5, 1e-8);
+  // The side of contact loss: on a softening resonance the amplitude grows along both of its
+  // branches toward the jump-down fold, at the lower omega, so every grazing orbit loses
+  // contact below itself; the point on that side of it has eta_min below -3/2, the other not.
+  for (const ResponseEvent& e : r.grazing) {
+    EXPECT_EQ(e.contact_loss, "below") << e.omega;
+    const ResponsePoint& p = r.points[static_cast<size_t>(e.after_point)];
+    const ResponsePoint& q = r.points[static_cast<size_t>(e.after_point) + 1];
+    const ResponsePoint& lower = p.omega < q.omega ? p : q;
+    const ResponsePoint& upper = p.omega < q.omega ? q : p;
+    EXPECT_LT(lower.orbit.eta_min, -1.5);
+    EXPECT_GT(upper.orbit.eta_min, -1.5);
+  }
 }
 
 // As `hertzcont jumps` runs: down from omega = 1.5 until two folds are found.

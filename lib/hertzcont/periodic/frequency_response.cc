@@ -67,6 +67,17 @@ void AssembleEvents(
       case EventType::kBranchPoint: event.type = "branch-point"; break;
       case EventType::kOther: event.type = "other"; break;
     }
+    const size_t a = static_cast<size_t>(e.after_point);
+    if (e.type == EventType::kGrazing && e.after_point >= 0 && a + 1 < response->points.size()) {
+      // Between a point in contact and one that has lost it, on a segment monotone in omega
+      // (a fold within it would leave both ends on one side).
+      const ResponsePoint& p = response->points[a];
+      const ResponsePoint& q = response->points[a + 1];
+      const bool monotone = (p.omega - event.omega) * (q.omega - event.omega) < 0.0;
+      if (p.contact_loss != q.contact_loss && monotone) {
+        event.contact_loss = (p.contact_loss ? p : q).omega < event.omega ? "below" : "above";
+      }
+    }
     if (e.type == EventType::kStabilityChange || e.type == EventType::kPeriodDoubling ||
         e.type == EventType::kFold || e.type == EventType::kBranchPoint) {
       event.multipliers = multipliers(e.point);

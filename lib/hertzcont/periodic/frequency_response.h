@@ -59,6 +59,9 @@ struct ResponseEvent {
   double omega{};
   OrbitSummary orbit;
   std::string jump;  ///< folds: "down" or "up" (SPEC.md)
+  /// Grazing: the side in omega, along its branch, where the orbits lose contact ("below" or
+  /// "above"; empty when the neighbouring points do not tell, e.g. a fold between them).
+  std::string contact_loss;
   bool located{};
   double bracket{};  ///< arclength bracket of the location
   int after_point{}; ///< the event lies between points[after_point] and the next
