@@ -155,16 +155,20 @@ void BM_EmptyProcess(benchmark::State& state) {
 BENCHMARK(BM_EmptyProcess)->Unit(benchmark::kMillisecond);
 
 // Planning the three sizes a `jumps` process plans (N = 64, 32, 128), as a fresh process
-// would: from no wisdom, and from the library's embedded wisdom (imported again each time).
-// FFTW's planner itself, made once per process (~1 ms), is in neither.
+// would: from no wisdom, and from the library's embedded wisdom (its small part, which holds
+// those sizes, imported again each time). FFTW's planner itself, made once per process
+// (~1 ms), is in neither.
 void PlanJumpsSizes() {
   for (const int n : {64, 32, 128}) benchmark::DoNotOptimize(hertzcont::RealFft(n).size());
 }
-// Both leave the embedded wisdom in place again, as every other benchmark has it.
+// Both leave the embedded wisdom in place again (both parts, whichever the library had
+// imported), as every other benchmark has it.
 void RestoreWisdom(benchmark::State& state) {
   fftw_forget_wisdom();
-  if (fftw_import_wisdom_from_string(hertzcont::EmbeddedFftWisdom()) != 1) {
-    state.SkipWithError("the embedded wisdom was refused");
+  for (const bool large : {false, true}) {
+    if (fftw_import_wisdom_from_string(hertzcont::EmbeddedFftWisdom(large)) != 1) {
+      state.SkipWithError("the embedded wisdom was refused");
+    }
   }
 }
 void BM_PlanningWithoutWisdom(benchmark::State& state) {

@@ -63,22 +63,37 @@ TEST(FftWisdom, IsAcceptedAndPlansTheTransformsThePlannerWouldChoose) {
     for (int j = 0; j < n; ++j) out.emplace_back(fft.real()[j]);
     return out;
   };
-  RealFft first(16);  // the library imports its wisdom before its first plan
-  EXPECT_TRUE(FftWisdomAccepted());
-  fftw_forget_wisdom();
-  ASSERT_EQ(fftw_import_wisdom_from_string(EmbeddedFftWisdom()), 1);
   std::vector<double> real(16384);
   std::vector<fftw_complex> spectrum(16384 / 2 + 1);
-  std::vector<std::vector<std::complex<double>>> from_wisdom;
-  for (int n = 16; n <= 16384; n *= 2) {
-    // The library's flags (real_fft.cc).
+  // With the library's flags (real_fft.cc), whether the wisdom in FFTW alone can plan size n.
+  const auto wisdom_plans = [&](int n) {
     const unsigned flags = FFTW_ESTIMATE | FFTW_WISDOM_ONLY | (n <= 64 ? FFTW_UNALIGNED : 0u);
     fftw_plan forward = fftw_plan_dft_r2c_1d(n, real.data(), spectrum.data(), flags);
     fftw_plan backward = fftw_plan_dft_c2r_1d(n, spectrum.data(), real.data(), flags);
-    EXPECT_NE(forward, nullptr) << n;
-    EXPECT_NE(backward, nullptr) << n;
+    const bool both = forward != nullptr && backward != nullptr;
     if (forward) fftw_destroy_plan(forward);
     if (backward) fftw_destroy_plan(backward);
+    return both;
+  };
+  RealFft first(16);  // the library imports its wisdom before its first plan
+  EXPECT_TRUE(FftWisdomAccepted());
+  // ...and the large sizes' part before the first of those: the wisdom then plans 16384,
+  // which nothing here has planned.
+  RealFft large(1024);
+  EXPECT_TRUE(FftWisdomAccepted());
+  EXPECT_TRUE(wisdom_plans(16384));
+  // The small part alone covers the small sizes, and not the next one (which would mean the
+  // parts were cut elsewhere than kSmallFftWisdomSize says).
+  fftw_forget_wisdom();
+  ASSERT_EQ(fftw_import_wisdom_from_string(EmbeddedFftWisdom(false)), 1);
+  for (int n = 16; n <= kSmallFftWisdomSize; n *= 2) EXPECT_TRUE(wisdom_plans(n)) << n;
+  EXPECT_FALSE(wisdom_plans(2 * kSmallFftWisdomSize));
+  fftw_forget_wisdom();
+  ASSERT_EQ(fftw_import_wisdom_from_string(EmbeddedFftWisdom(false)), 1);
+  ASSERT_EQ(fftw_import_wisdom_from_string(EmbeddedFftWisdom(true)), 1);
+  std::vector<std::vector<std::complex<double>>> from_wisdom;
+  for (int n = 16; n <= 16384; n *= 2) {
+    EXPECT_TRUE(wisdom_plans(n)) << n;
     from_wisdom.push_back(transform(n));
   }
   fftw_forget_wisdom();
@@ -94,7 +109,7 @@ TEST(FftWisdom, IsAcceptedAndPlansTheTransformsThePlannerWouldChoose) {
 // and planning goes on as without it: the fallback when the run-time FFTW or CPU differs from
 // the build's.
 TEST(FftWisdom, ForeignWisdomIsRefusedAndPlanningStillWorks) {
-  std::string wisdom = EmbeddedFftWisdom();
+  std::string wisdom = EmbeddedFftWisdom(false);
   const size_t hash = wisdom.find("#x");
   ASSERT_NE(hash, std::string::npos);
   wisdom[hash + 2] = wisdom[hash + 2] == '1' ? '2' : '1';

@@ -18,22 +18,33 @@ namespace {
 // That state is where the embedded wisdom goes, once, before the first plan: FFTW rejects the
 // whole of it when the run-time FFTW or CPU registers other solvers than the build's did
 // (the wisdom's header is a hash of their names), and then plans as without it.
+// The wisdom's large part is imported, under the mutex, before the first plan of a size
+// beyond the small part's (an import costs ~0.4 ms whatever its length, ~4 us an entry on top).
 struct Planner {
   std::mutex mutex;
   bool wisdom_accepted = false;
-  Planner() {
-    const char* wisdom = EmbeddedFftWisdom();
-    wisdom_accepted = *wisdom != '\0' && fftw_import_wisdom_from_string(wisdom) == 1;
+  bool large_imported = false;
+  Planner() { wisdom_accepted = Import(EmbeddedFftWisdom(false)); }
+  static bool Import(const char* wisdom) {
+    return *wisdom != '\0' && fftw_import_wisdom_from_string(wisdom) == 1;
+  }
+  void PrepareFor(int size) {  // the caller holds the mutex
+    if (size <= kSmallFftWisdomSize || large_imported || !wisdom_accepted) return;
+    large_imported = true;
+    wisdom_accepted = Import(EmbeddedFftWisdom(true));
   }
 };
 Planner& ThePlanner() {
   static Planner planner;
   return planner;
 }
-std::mutex& PlannerMutex() { return ThePlanner().mutex; }
 }  // namespace
 
-bool FftWisdomAccepted() { return ThePlanner().wisdom_accepted; }
+bool FftWisdomAccepted() {
+  Planner& planner = ThePlanner();
+  const std::lock_guard<std::mutex> lock(planner.mutex);
+  return planner.wisdom_accepted;
+}
 
 // Plans made with one pair of buffers execute on any other pair of the same size and
 // alignment (fftw_malloc's) through FFTW's new-array interface (FFTW manual, 4.6).
@@ -45,7 +56,9 @@ struct FftPlans::Pair {
     double* real = fftw_alloc_real(static_cast<size_t>(size));
     fftw_complex* spectrum = fftw_alloc_complex(static_cast<size_t>(size / 2 + 1));
     {
-      const std::lock_guard<std::mutex> lock(PlannerMutex());
+      Planner& planner = ThePlanner();
+      const std::lock_guard<std::mutex> lock(planner.mutex);
+      planner.PrepareFor(size);
       // FFTW_ESTIMATE: planning cost matters at start-up; it also leaves the planning
       // buffers untouched, and involves no timing, so the embedded wisdom replays it
       // exactly. FFTW_UNALIGNED up to 64 samples: the planner then skips its alignment
@@ -62,7 +75,7 @@ struct FftPlans::Pair {
     fftw_free(real);
   }
   ~Pair() {
-    const std::lock_guard<std::mutex> lock(PlannerMutex());
+    const std::lock_guard<std::mutex> lock(ThePlanner().mutex);
     fftw_destroy_plan(backward);
     fftw_destroy_plan(forward);
   }

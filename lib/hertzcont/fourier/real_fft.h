@@ -39,8 +39,12 @@ class RealFft {
 /// it did, planning those sizes takes microseconds instead of milliseconds; when it did not
 /// (another FFTW or CPU at run time), FFTW plans as usual, to the same transforms.
 bool FftWisdomAccepted();
-/// That wisdom, as FFTW's text (fftw_import_wisdom_from_string); empty in the tool that makes it.
-const char* EmbeddedFftWisdom();
+/// The largest size of the wisdom's small part, imported before the first plan; the large
+/// part only before the first plan of a larger size.
+inline constexpr int kSmallFftWisdomSize = 256;
+/// That wisdom's small or large part, as FFTW's text (fftw_import_wisdom_from_string); empty
+/// in the tool that makes it.
+const char* EmbeddedFftWisdom(bool large = false);
 
 /// A cache of FFTW plans by size, owned by the caller and shared by the problems it is given
 /// to (HarmonicBalanceOptions::fft_plans), so that tracing many curves plans each size once:
