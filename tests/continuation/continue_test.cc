@@ -189,6 +189,32 @@ TEST(Continue, AnEventThatAsksForManyRefinementsIsStillReported) {
   EXPECT_EQ(problem.level(), RefiningLine::kLevels);
 }
 
+TEST(Continue, AFoldJustBeforeTheBoundIsNotLandedOver) {
+  // A predictor beyond the window's bound is first corrected on the bound itself. With the
+  // cubic's upper fold (lambda_f = 2 / (3 sqrt 3)) just inside the bound the upper branch
+  // never reaches it: the landing must be refused (its nearest solution lies on the lower
+  // branch), the branch must turn at both folds and end on the lower branch, on the bound.
+  const double lambda_fold = 2.0 / (3.0 * std::sqrt(3.0));
+  for (const double margin : {1e-3, 1e-2, 5e-2}) {
+    for (const double max_step : {0.1, 0.5}) {
+      Cubic cubic;
+      ContinuationOptions options = CubicWindow();
+      options.lambda_max = lambda_fold + margin;
+      options.max_step = max_step;
+      const Branch branch = Continue(cubic, Vector::Constant(1, 1.3), -1.0, options);
+      ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
+          << branch.summary.BriefReport();
+      int folds = 0;
+      for (const Event& e : branch.events) folds += e.type == EventType::kFold;
+      EXPECT_EQ(folds, 2) << margin << " " << max_step;
+      const BranchPoint& last = branch.points.back();
+      EXPECT_EQ(last.lambda, options.lambda_max);
+      EXPECT_LT(last.u[0], -1.0) << margin << " " << max_step;  // the lower branch
+      EXPECT_NEAR(std::pow(last.u[0], 3) - last.u[0] + last.lambda, 0.0, 1e-10);
+    }
+  }
+}
+
 TEST(Continue, ChordStepsGiveTheSameFoldsWithFewerFactorisations) {
   ChordCubic problem;
   ContinuationOptions options = CubicWindow();

@@ -1001,44 +1001,87 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       return finish(ContinuationTermination::kMaxPoints, "");
     }
     predictor = y + h * t;  // into the loop's buffer (sized once per discretisation)
-    // The corrected point is rejected below if it lies further than max_corrector_distance h
-    // from the predictor; a corrector that wanders twice as far gives up early (past the
-    // benchmark curve's upper fold Newton went on to a point 0.2 away in lambda from a
-    // predictor 0.025 from the last point).
-    const double max_distance =
-        h > options.min_step ? 2.0 * options.max_corrector_distance * h : INFINITY;
-    const bool corrected =
-        Correct(problem, ws, t, predictor, options, &y_new, &iterations, max_distance);
-    summary.newton_iterations += iterations;
-    bool accepted = corrected && TangentAfterCorrection(problem, ws, y_new, t, &t_new,
-                                                        kPointTangentTolerance);
-    int orientation_new = accepted ? Orientation(ws, t_new) : 0;
-    const double angle = accepted ? std::acos(std::clamp(t.dot(t_new), -1.0, 1.0)) : 0.0;
-    if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
-    // A resolved step moves the corrector about curvature h^2 / 2 off the predictor; a jump
-    // to another part of the curve (whose tangent may look alike) moves it much further.
-    if (accepted && (y_new - predictor).norm() > options.max_corrector_distance * h &&
-        h > options.min_step) {
-      accepted = false;
-    }
-    if (!accepted) {
-      ++summary.rejected_steps;
-      ++rejected_since_point;
-      if (h <= options.min_step) {
-        return finish(ContinuationTermination::kStepTooSmall,
-                      "the corrector failed at lambda = " + FormatValue(y[ws.n]) +
-                          " with the minimum step " + FormatValue(options.min_step));
+    int orientation_new = 0;
+    double angle = 0.0, h_used = h;
+    // A predictor beyond the window's bound: the step is first tried as a landing on the bound
+    // itself, corrected on the hyperplane lambda = bound from the tangent line's crossing of
+    // it. That saves the corrector at the far point, and the landing from there (the
+    // benchmark curve's last point took 13 evaluations). It must pass the checks of any step;
+    // else (a fold just before the bound, a corrector that wanders) the step is taken as any
+    // other, and lands afterwards.
+    // Corrects on the hyperplane lambda = bound from pred, into y_new and t_new (oriented
+    // along t).
+    const auto land = [&](const Vector& pred, double bound, double max_distance) {
+      const Vector normal = Vector::Unit(ws.n + 1, ws.n);
+      const bool ok =
+          Correct(problem, ws, normal, pred, options, &y_new, &iterations, max_distance) &&
+          TangentAfterCorrection(problem, ws, y_new, normal, &t_new, kPointTangentTolerance);
+      summary.newton_iterations += iterations;
+      if (!ok) return false;
+      if (t_new.dot(t) < 0.0) t_new = -t_new;
+      orientation_new = Orientation(ws, t_new);
+      y_new[ws.n] = bound;  // exact, not to rounding
+      return true;
+    };
+    const double lambda_predicted = predictor[ws.n];
+    bool landed = false;
+    if ((lambda_predicted > options.lambda_max || lambda_predicted < options.lambda_min) &&
+        t[ws.n] != 0.0) {
+      const double bound =
+          lambda_predicted > options.lambda_max ? options.lambda_max : options.lambda_min;
+      const double h_bound = (bound - y[ws.n]) / t[ws.n];
+      if (h_bound > 0.0 && h_bound <= h) {
+        Vector pred = y + h_bound * t;
+        pred[ws.n] = bound;
+        landed = land(pred, bound, 2.0 * options.max_corrector_distance * h_bound);
+        if (landed) {
+          angle = std::acos(std::clamp(t.dot(t_new), -1.0, 1.0));
+          landed = angle <= options.max_tangent_angle &&
+                   (y_new - pred).norm() <= options.max_corrector_distance * h_bound;
+        }
+        if (landed) h_used = h_bound;
       }
-      h = std::max(0.5 * h, options.min_step);
-      continue;
+    }
+    if (!landed) {
+      // The corrected point is rejected below if it lies further than max_corrector_distance h
+      // from the predictor; a corrector that wanders twice as far gives up early (past the
+      // benchmark curve's upper fold Newton went on to a point 0.2 away in lambda from a
+      // predictor 0.025 from the last point).
+      const double max_distance =
+          h > options.min_step ? 2.0 * options.max_corrector_distance * h : INFINITY;
+      const bool corrected =
+          Correct(problem, ws, t, predictor, options, &y_new, &iterations, max_distance);
+      summary.newton_iterations += iterations;
+      bool accepted = corrected && TangentAfterCorrection(problem, ws, y_new, t, &t_new,
+                                                          kPointTangentTolerance);
+      orientation_new = accepted ? Orientation(ws, t_new) : 0;
+      angle = accepted ? std::acos(std::clamp(t.dot(t_new), -1.0, 1.0)) : 0.0;
+      if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
+      // A resolved step moves the corrector about curvature h^2 / 2 off the predictor; a jump
+      // to another part of the curve (whose tangent may look alike) moves it much further.
+      if (accepted && (y_new - predictor).norm() > options.max_corrector_distance * h &&
+          h > options.min_step) {
+        accepted = false;
+      }
+      if (!accepted) {
+        ++summary.rejected_steps;
+        ++rejected_since_point;
+        if (h <= options.min_step) {
+          return finish(ContinuationTermination::kStepTooSmall,
+                        "the corrector failed at lambda = " + FormatValue(y[ws.n]) +
+                            " with the minimum step " + FormatValue(options.min_step));
+        }
+        h = std::max(0.5 * h, options.min_step);
+        continue;
+      }
     }
 
     const int index = static_cast<int>(branch.points.size()) - 1;
     // Leaving the parameter window: end exactly on the bound.
     const double lambda_new = y_new[ws.n];
-    const bool beyond = lambda_new > options.lambda_max || lambda_new < options.lambda_min;
-    double h_used = h;
-    if (beyond) {
+    const bool beyond =
+        landed || lambda_new > options.lambda_max || lambda_new < options.lambda_min;
+    if (beyond && !landed) {
       const double bound = lambda_new > options.lambda_max ? options.lambda_max : options.lambda_min;
       // Both ends and tangents are known: the Hermite interpolant's crossing of the bound is
       // a predictor good to the step's fourth order, corrected on the hyperplane lambda = bound.
@@ -1052,19 +1095,13 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       const double s_bound = 0.5 * (lo + hi);
       Vector pred = segment.Predictor(s_bound);
       pred[ws.n] = bound;
-      const Vector normal = Vector::Unit(ws.n + 1, ws.n);
-      if (!Correct(problem, ws, normal, pred, options, &y_new, &iterations) ||
-          !TangentAfterCorrection(problem, ws, y_new, normal, &t_new, kPointTangentTolerance)) {
+      if (!land(pred, bound, INFINITY)) {
         // The branch does leave the window in this step; only the landing exactly on the
         // bound failed (it may be a fold there, or noise): the points so far stand.
         return finish(ContinuationTermination::kReachedBoundary,
                       "left the window within a step of the last point; could not land on the "
                       "bound lambda = " + FormatValue(bound));
       }
-      if (t_new.dot(t) < 0.0) t_new = -t_new;
-      orientation_new = Orientation(ws, t_new);
-      y_new[ws.n] = bound;  // exact, not to rounding
-      summary.newton_iterations += iterations;
       h_used = s_bound;
     }
     BranchPoint point = MakePoint(problem, y_new, t_new, iterations);
