@@ -274,10 +274,10 @@ Vector FreshNullVector(const HarmonicBalance& problem, const Vector& u, double l
 
 TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
   // Harmonic balance at H = 16 (33 unknowns): after chord steps the driver refines the held
-  // factorisation's null vector at each point instead of factorising there, to 1e-9 at the
+  // factorisation's null vector at each point instead of factorising there, to 1e-6 at the
   // points and 1e-14 inside event location. Each point's tangent must be the unit null
   // vector of [F_u F_lambda] there, computed here by Eigen's full-pivot LU of the Jacobian
-  // evaluated afresh; 1e-8 allows the refinement a factor of 10 over its tolerance.
+  // evaluated afresh; 1e-5 allows the refinement a factor of 10 over its tolerance.
   const HertzContact model(0.005);
   HarmonicBalanceOptions hb_options;
   hb_options.harmonics = 16;
@@ -293,8 +293,10 @@ TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
     double residual;
     const Vector null = FreshNullVector(problem, p.u, p.lambda, p.tangent, &residual);
     largest = std::max(largest, (null - p.tangent).lpNorm<Eigen::Infinity>());
+    // Its lambda component's sign, which marks folds, is right.
+    EXPECT_GT(null[null.size() - 1] * p.tangent[p.tangent.size() - 1], 0.0) << p.lambda;
   }
-  EXPECT_LT(largest, 1e-8);
+  EXPECT_LT(largest, 1e-5);
   // Both folds, located where the refined tangents' lambda components vanish: AUTO-07p's
   // values (data/reference/public_checks.json), which H = 16 matches to 5e-13 (docs/validation.md).
   std::vector<double> folds;

@@ -409,7 +409,12 @@ bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, c
   // of 62, the same time within noise.
   constexpr int kRefineFrom = 29;
   constexpr double kShortDrift = 1e-4;
-  if (ws.factored && ws.drift <= tolerance) return NullVectorOfFactorisation(ws, t);
+  // The held factorisation's null vector as it is, when its error (about the drift) also
+  // stays below a thousandth of its lambda component, whose sign marks folds.
+  if (ws.factored && ws.drift <= tolerance && NullVectorOfFactorisation(ws, t) &&
+      ws.drift <= 1e-3 * std::abs((*t)[ws.n])) {
+    return true;
+  }
   bool evaluated = false;
   if (!determinant_at_y && ws.factored && (ws.n >= kRefineFrom || ws.drift <= kShortDrift) &&
       RefinedNullVector(problem, ws, y, tolerance, t, &evaluated)) {
@@ -419,9 +424,11 @@ bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, c
 }
 
 // Tangent accuracies: at the branch's points, for the predictor, the step control and the
-// folds' signs (RefinedNullVector also keeps the error below a thousandth of the lambda
-// component); in event location, below the folds' test-function tolerance (1e-12).
-constexpr double kPointTangentTolerance = 1e-9;
+// folds' signs (the error is also kept below a thousandth of the lambda component): 1e-6
+// moves a predictor by h 1e-6, far below what its corrector removes, and cost the benchmark
+// curve 3 % fewer instructions than 1e-9 (the same folds, to the bit); in event location,
+// below the folds' test-function tolerance (1e-12).
+constexpr double kPointTangentTolerance = 1e-6;
 constexpr double kEventTangentTolerance = 1e-14;
 
 // Unit tangent at y, oriented so that t . orientation > 0.
