@@ -247,12 +247,22 @@ TEST(Continue, ChordStepsGiveTheSameFoldsWithFewerFactorisations) {
 }
 
 // The benchmark curve (sigma = 0.013, zeta = 0.005, omega in [0.85, 1.1]) by the driver.
-Branch BenchmarkCurve(HarmonicBalance& problem) {
+Branch BenchmarkCurve(ContinuationProblem& problem, const HarmonicBalance& hb) {
   ContinuationOptions options;
   options.lambda_min = 0.85;
   options.lambda_max = 1.1;
   options.max_lambda_step = 0.025;
-  return Continue(problem, problem.LinearGuess(Vector::Zero(1), 0.85), 0.85, options);
+  return Continue(problem, hb.LinearGuess(Vector::Zero(1), 0.85), 0.85, options);
+}
+Branch BenchmarkCurve(HarmonicBalance& problem) { return BenchmarkCurve(problem, problem); }
+
+// Harmonic balance at H = 16 (33 unknowns), kept fixed.
+HarmonicBalanceOptions FixedSixteenHarmonics() {
+  HarmonicBalanceOptions options;
+  options.harmonics = 16;
+  options.adaptive = false;
+  options.hill_harmonics = 0;
+  return options;
 }
 
 // The unit null vector of [F_u F_lambda] at (u, lambda), independently of the driver: Eigen's
@@ -272,6 +282,29 @@ Vector FreshNullVector(const HarmonicBalance& problem, const Vector& u, double l
   return bordered.fullPivLu().solve(Vector::Unit(n + 1, n)).normalized();
 }
 
+// The largest inf-norm distance of the points' tangents from their fresh null vectors, each
+// with its lambda component's sign (which marks folds) checked.
+double LargestTangentError(const HarmonicBalance& hb, const Branch& branch) {
+  double largest = 0.0;
+  for (const BranchPoint& p : branch.points) {
+    double residual;
+    const Vector null = FreshNullVector(hb, p.u, p.lambda, p.tangent, &residual);
+    largest = std::max(largest, (null - p.tangent).lpNorm<Eigen::Infinity>());
+    EXPECT_GT(null[null.size() - 1] * p.tangent[p.tangent.size() - 1], 0.0) << p.lambda;
+  }
+  return largest;
+}
+
+// The folds' lambdas, by increasing lambda.
+std::vector<double> SortedFolds(const Branch& branch) {
+  std::vector<double> folds;
+  for (const Event& e : branch.events) {
+    if (e.type == EventType::kFold) folds.push_back(e.point.lambda);
+  }
+  std::sort(folds.begin(), folds.end());
+  return folds;
+}
+
 TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
   // Harmonic balance at H = 16 (33 unknowns): after chord steps the driver refines the held
   // factorisation's null vector at each point instead of factorising there, to 1e-6 at the
@@ -279,33 +312,51 @@ TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
   // vector of [F_u F_lambda] there, computed here by Eigen's full-pivot LU of the Jacobian
   // evaluated afresh; 1e-5 allows the refinement a factor of 10 over its tolerance.
   const HertzContact model(0.005);
-  HarmonicBalanceOptions hb_options;
-  hb_options.harmonics = 16;
-  hb_options.adaptive = false;
-  hb_options.hill_harmonics = 0;
-  HarmonicBalance problem(model, HertzContact::Load(0.013, 0.0), hb_options);
+  HarmonicBalance problem(model, HertzContact::Load(0.013, 0.0), FixedSixteenHarmonics());
   const Branch branch = BenchmarkCurve(problem);
   ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
       << branch.summary.BriefReport();
   ASSERT_GE(problem.num_unknowns(), 30);
-  double largest = 0.0;
-  for (const BranchPoint& p : branch.points) {
-    double residual;
-    const Vector null = FreshNullVector(problem, p.u, p.lambda, p.tangent, &residual);
-    largest = std::max(largest, (null - p.tangent).lpNorm<Eigen::Infinity>());
-    // Its lambda component's sign, which marks folds, is right.
-    EXPECT_GT(null[null.size() - 1] * p.tangent[p.tangent.size() - 1], 0.0) << p.lambda;
-  }
-  EXPECT_LT(largest, 1e-5);
+  EXPECT_LT(LargestTangentError(problem, branch), 1e-5);
   // Both folds, located where the refined tangents' lambda components vanish: AUTO-07p's
   // values (data/reference/public_checks.json), which H = 16 matches to 5e-13 (docs/validation.md).
-  std::vector<double> folds;
-  for (const Event& e : branch.events) {
-    if (e.type == EventType::kFold) folds.push_back(e.point.lambda);
-  }
+  const std::vector<double> folds = SortedFolds(branch);
   ASSERT_EQ(folds.size(), 2u);
-  std::sort(folds.begin(), folds.end());
   EXPECT_NEAR(folds[0], 0.956378235770, 1e-9);
+  EXPECT_NEAR(folds[1], 0.983393310361, 1e-9);
+}
+
+// Harmonic balance whose WouldAdapt hint is always wrong: every point would be refined, none
+// is (Adapt keeps the discretisation).
+class WronglyHinted final : public ContinuationProblem {
+ public:
+  explicit WronglyHinted(const HarmonicBalance& hb) : hb_(hb) {}
+  int num_unknowns() const override { return hb_.num_unknowns(); }
+  bool Evaluate(const Vector& u, double lambda, Vector* f, Matrix* ju, Vector* jl) const override {
+    return hb_.Evaluate(u, lambda, f, ju, jl);
+  }
+  bool CheapResidual() const override { return hb_.CheapResidual(); }
+  bool WouldAdapt(const Vector&, double) const override { return true; }
+
+ private:
+  const HarmonicBalance& hb_;
+};
+
+TEST(Continue, AWrongRefinementHintStillGivesEveryPointItsTangent) {
+  // The driver skips the tangent at a point that WouldAdapt says will be refined; when Adapt
+  // then keeps the discretisation, the tangent must be made after all, to its tolerance as in
+  // the test above (1e-5 against a fresh null vector). Without that, the held factorisation's
+  // null vector, made a chord step or more away, was 0.09 off. Both folds as without the hint.
+  const HertzContact model(0.005);
+  const HarmonicBalance hb(model, HertzContact::Load(0.013, 0.0), FixedSixteenHarmonics());
+  WronglyHinted problem(hb);
+  const Branch branch = BenchmarkCurve(problem, hb);
+  ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
+      << branch.summary.BriefReport();
+  EXPECT_LT(LargestTangentError(hb, branch), 1e-5);
+  const std::vector<double> folds = SortedFolds(branch);
+  ASSERT_EQ(folds.size(), 2u);
+  EXPECT_NEAR(folds[0], 0.956378235770, 1e-9);  // as in the test above
   EXPECT_NEAR(folds[1], 0.983393310361, 1e-9);
 }
 

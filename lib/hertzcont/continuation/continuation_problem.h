@@ -45,6 +45,10 @@ class ContinuationProblem {
     return false;
   }
   virtual Vector Remap(const Vector& v) const { return v; }
+  /// Whether Adapt(u, lambda) would change the discretisation at this branch point: the
+  /// driver then skips the tangent at the old one, which the change discards. (false: no
+  /// hint, the tangent is made in any case.)
+  virtual bool WouldAdapt(const Vector& /*u*/, double /*lambda*/) const { return false; }
 };
 
 }  // namespace hertzcont

@@ -1031,7 +1031,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       return true;
     };
     const double lambda_predicted = predictor[ws.n];
-    bool landed = false;
+    bool landed = false, refining = false;
     if ((lambda_predicted > options.lambda_max || lambda_predicted < options.lambda_min) &&
         t[ws.n] != 0.0) {
       const double bound =
@@ -1059,10 +1059,17 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       const bool corrected =
           Correct(problem, ws, t, predictor, options, &y_new, &iterations, max_distance);
       summary.newton_iterations += iterations;
-      bool accepted = corrected && TangentAfterCorrection(problem, ws, y_new, t, &t_new,
-                                                          kPointTangentTolerance);
+      // A point whose discretisation is about to change gets its tangent there (carry,
+      // below), and the angle check with it; the held factorisation's null vector (0.09 off
+      // on the benchmark curve, made a chord step or more away) only orients the carry.
+      refining = corrected && y_new[ws.n] <= options.lambda_max &&
+                 y_new[ws.n] >= options.lambda_min &&
+                 problem.WouldAdapt(y_new.head(ws.n), y_new[ws.n]);
+      bool accepted = corrected && (refining ? ws.factored && NullVectorOfFactorisation(ws, &t_new)
+                                             : TangentAfterCorrection(problem, ws, y_new, t, &t_new,
+                                                                      kPointTangentTolerance));
       orientation_new = accepted ? Orientation(ws, t_new) : 0;
-      angle = accepted ? std::acos(std::clamp(t.dot(t_new), -1.0, 1.0)) : 0.0;
+      angle = accepted && !refining ? std::acos(std::clamp(t.dot(t_new), -1.0, 1.0)) : 0.0;
       if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
       // A resolved step moves the corrector about curvature h^2 / 2 off the predictor; a jump
       // to another part of the curve (whose tangent may look alike) moves it much further.
@@ -1149,11 +1156,32 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       ++summary.rejected_steps;
       return true;
     };
+    // The angle check skipped above, between t and the tangent made at the point.
+    const auto turned_too_far = [&](const Vector& tangent) {
+      Vector before(tangent.size());
+      before << problem.Remap(t.head(t.size() - 1)), t[t.size() - 1];
+      angle = std::acos(std::clamp(before.normalized().dot(tangent), -1.0, 1.0));
+      return angle > options.max_tangent_angle && h > options.min_step;
+    };
     if (!beyond && problem.Adapt(point.u, point.lambda)) {
       ++summary.adaptations;
-      if (!carry(&point)) {
+      if (!carry(&point) || (refining && turned_too_far(point.tangent))) {
         if (retreat()) continue;
         return refinement_failed(point.lambda);
+      }
+    } else if (refining) {
+      // WouldAdapt said otherwise (it is only a hint): the tangent at this discretisation.
+      if (!TangentAfterCorrection(problem, ws, y_new, t, &t_new, kPointTangentTolerance)) {
+        return finish(ContinuationTermination::kStepTooSmall,
+                      "no tangent at lambda = " + FormatValue(y_new[ws.n]));
+      }
+      point.tangent = t_new;
+      point.orientation = Orientation(ws, t_new);
+      if (turned_too_far(t_new)) {
+        ++summary.rejected_steps;
+        ++rejected_since_point;
+        h = std::max(0.5 * h, options.min_step);
+        continue;
       }
     }
     bool retried = false;

@@ -780,7 +780,18 @@ double HarmonicBalance::TruncationEstimate(const Vector& u, double* decay) const
 }
 
 bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/, AdaptPurpose purpose) {
-  if (!options_.adaptive) return false;
+  const int target = AdaptedHarmonics(u, purpose);
+  if (target == harmonics_) return false;
+  SetHarmonics(target);
+  return true;
+}
+
+bool HarmonicBalance::WouldAdapt(const Vector& u, double /*lambda*/) const {
+  return AdaptedHarmonics(u, AdaptPurpose::kBranchPoint) != harmonics_;
+}
+
+int HarmonicBalance::AdaptedHarmonics(const Vector& u, AdaptPurpose purpose) const {
+  if (!options_.adaptive) return harmonics_;
   double rho = 1.0;
   const double estimate = TruncationEstimate(u, &rho);
   // An event point is refined like a branch point but never coarsened (it may be the hardest
@@ -802,9 +813,7 @@ bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/, AdaptPurpose pur
   // A start below min_harmonics (asked for explicitly) is the floor instead.
   target = std::clamp(target, std::min(options_.min_harmonics, options_.harmonics),
                       options_.max_harmonics);
-  if (std::abs(target - harmonics_) < std::max(2, harmonics_ / 8)) return false;
-  SetHarmonics(target);
-  return true;
+  return std::abs(target - harmonics_) < std::max(2, harmonics_ / 8) ? harmonics_ : target;
 }
 
 Vector HarmonicBalance::Remap(const Vector& v) const {

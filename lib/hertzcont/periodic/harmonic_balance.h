@@ -114,6 +114,7 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   bool Adapt(const Vector& u, double lambda,
              AdaptPurpose purpose = AdaptPurpose::kBranchPoint) override;
   Vector Remap(const Vector& v) const override;
+  bool WouldAdapt(const Vector& u, double lambda) const override;
 
   /// Harmonics of the linearised response about the static state q_static: a starting guess.
   Vector LinearGuess(const Vector& q_static, double lambda) const;
@@ -136,6 +137,8 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
 
  private:
   struct Work;
+  // The harmonics Adapt would choose at u (the current ones when it would keep them).
+  int AdaptedHarmonics(const Vector& u, AdaptPurpose purpose) const;
   // Fills the q, q' and force samples, and the force Jacobians' samples when asked. With
   // damping_apart, where every gap is positive and the model declares its closed-contact
   // damping, it samples q alone and the force without damping (v = 0), and returns true: the
