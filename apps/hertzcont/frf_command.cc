@@ -369,9 +369,8 @@ class FrfCommand final : public ResponseCommandBase {
                   << " and the next point (not located to tolerance)\n";
         continue;
       }
-      const std::string side = g.contact_loss == "below"   ? " (contact lost below it on its branch)"
-                               : g.contact_loss == "above" ? " (contact lost above it on its branch)"
-                                                           : "";
+      const std::string side =
+          g.contact_loss.empty() ? "" : " (contact lost " + g.contact_loss + " it on its branch)";
       std::cout << "grazing: omega = " << Num(g.omega, 12) << " ("
                 << Num(scales.FrequencyHz(g.omega), 10) << " Hz)" << side << "\n";
     }

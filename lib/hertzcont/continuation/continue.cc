@@ -1010,12 +1010,6 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     predictor = y + h * t;  // into the loop's buffer (sized once per discretisation)
     int orientation_new = 0;
     double angle = 0.0, h_used = h;
-    // A predictor beyond the window's bound: the step is first tried as a landing on the bound
-    // itself, corrected on the hyperplane lambda = bound from the tangent line's crossing of
-    // it. That saves the corrector at the far point, and the landing from there (the
-    // benchmark curve's last point took 13 evaluations). It must pass the checks of any step;
-    // else (a fold just before the bound, a corrector that wanders) the step is taken as any
-    // other, and lands afterwards.
     // Corrects on the hyperplane lambda = bound from pred, into y_new and t_new (oriented
     // along t).
     const auto land = [&](const Vector& pred, double bound, double max_distance) {
@@ -1030,6 +1024,12 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       y_new[ws.n] = bound;  // exact, not to rounding
       return true;
     };
+    // A predictor beyond the window's bound: the step is first tried as a landing on the bound
+    // itself, corrected on the hyperplane lambda = bound from the tangent line's crossing of
+    // it. That saves the corrector at the far point, and the landing from there (the
+    // benchmark curve's last point took 13 evaluations). It must pass the checks of any step;
+    // else (a fold just before the bound, a corrector that wanders) the step is taken as any
+    // other, and lands afterwards.
     const double lambda_predicted = predictor[ws.n];
     bool landed = false, refining = false;
     if ((lambda_predicted > options.lambda_max || lambda_predicted < options.lambda_min) &&
@@ -1096,7 +1096,8 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     const bool beyond =
         landed || lambda_new > options.lambda_max || lambda_new < options.lambda_min;
     if (beyond && !landed) {
-      const double bound = lambda_new > options.lambda_max ? options.lambda_max : options.lambda_min;
+      const double bound =
+          lambda_new > options.lambda_max ? options.lambda_max : options.lambda_min;
       // Both ends and tangents are known: the Hermite interpolant's crossing of the bound is
       // a predictor good to the step's fourth order, corrected on the hyperplane lambda = bound.
       const Vector y_far = y_new, t_far = t_new;

@@ -63,7 +63,8 @@ int main(int argc, char** argv) {
     // The larger sizes' part: the entries the small part lacks, under the same header (the
     // planner's own choices for the small sizes do not depend on what was planned after).
     const std::vector<std::string> small_lines = Lines(small), all = Lines(ExportedWisdom());
-    if (small_lines.size() < 2 || all.size() < small_lines.size() || all.front() != small_lines.front()) {
+    if (small_lines.size() < 2 || all.size() < small_lines.size() ||
+        all.front() != small_lines.front()) {
       std::cerr << "hertzcont_fft_wisdom: FFTW exported no usable wisdom\n";
       return 1;
     }
