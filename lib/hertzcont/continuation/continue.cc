@@ -441,6 +441,11 @@ bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
 // det = b . w and t is parallel to w, so sign(t . w) = sign(det) sign(b . t). (The dense
 // determinant's sign is the permutation's times the signs of U's diagonal: its magnitude would
 // overflow.)
+// Radians between two unit vectors.
+double AngleBetween(const Vector& a, const Vector& b) {
+  return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+}
+
 int Orientation(const Workspace& ws, const Vector& t, double* log_abs_det = nullptr) {
   double log_sum = 0.0;
   const int sign = ws.lu.Sign(&log_sum);
@@ -1010,6 +1015,12 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     predictor = y + h * t;  // into the loop's buffer (sized once per discretisation)
     int orientation_new = 0;
     double angle = 0.0, h_used = h;
+    // A step that failed its checks: tried again from the last point, half as long.
+    const auto reject_step = [&] {
+      ++summary.rejected_steps;
+      ++rejected_since_point;
+      h = std::max(0.5 * h, options.min_step);
+    };
     // Corrects on the hyperplane lambda = bound from pred, into y_new and t_new (oriented
     // along t).
     const auto land = [&](const Vector& pred, double bound, double max_distance) {
@@ -1042,7 +1053,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
         pred[ws.n] = bound;
         landed = land(pred, bound, 2.0 * options.max_corrector_distance * h_bound);
         if (landed) {
-          angle = std::acos(std::clamp(t.dot(t_new), -1.0, 1.0));
+          angle = AngleBetween(t, t_new);
           landed = angle <= options.max_tangent_angle &&
                    (y_new - pred).norm() <= options.max_corrector_distance * h_bound;
         }
@@ -1069,7 +1080,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
                                              : TangentAfterCorrection(problem, ws, y_new, t, &t_new,
                                                                       kPointTangentTolerance));
       orientation_new = accepted ? Orientation(ws, t_new) : 0;
-      angle = accepted && !refining ? std::acos(std::clamp(t.dot(t_new), -1.0, 1.0)) : 0.0;
+      angle = accepted && !refining ? AngleBetween(t, t_new) : 0.0;
       if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
       // A resolved step moves the corrector about curvature h^2 / 2 off the predictor; a jump
       // to another part of the curve (whose tangent may look alike) moves it much further.
@@ -1078,14 +1089,13 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
         accepted = false;
       }
       if (!accepted) {
-        ++summary.rejected_steps;
-        ++rejected_since_point;
         if (h <= options.min_step) {
+          ++summary.rejected_steps;
           return finish(ContinuationTermination::kStepTooSmall,
                         "the corrector failed at lambda = " + FormatValue(y[ws.n]) +
                             " with the minimum step " + FormatValue(options.min_step));
         }
-        h = std::max(0.5 * h, options.min_step);
+        reject_step();
         continue;
       }
     }
@@ -1161,7 +1171,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     const auto turned_too_far = [&](const Vector& tangent) {
       Vector before(tangent.size());
       before << problem.Remap(t.head(t.size() - 1)), t[t.size() - 1];
-      angle = std::acos(std::clamp(before.normalized().dot(tangent), -1.0, 1.0));
+      angle = AngleBetween(before.normalized(), tangent);
       return angle > options.max_tangent_angle && h > options.min_step;
     };
     if (!beyond && problem.Adapt(point.u, point.lambda)) {
@@ -1179,9 +1189,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       point.tangent = t_new;
       point.orientation = Orientation(ws, t_new);
       if (turned_too_far(t_new)) {
-        ++summary.rejected_steps;
-        ++rejected_since_point;
-        h = std::max(0.5 * h, options.min_step);
+        reject_step();
         continue;
       }
     }
