@@ -399,8 +399,13 @@ class JumpsCommand final : public ResponseCommandBase {
     // Start well above the resonance, where the steady state is unique, and come down to the
     // second fold: the primary resonance's two folds are met first wherever it leans, even
     // far to the left when the contact bounces (from below, superharmonic resonances near
-    // omega = 1/2 would add folds of their own).
-    FrequencyResponseOptions options = Options(0.2, 1.5);
+    // omega = 1/2 would add folds of their own). The contact softens, so nothing folds above
+    // omega = 1: the start is where the linear amplitude sigma / (omega^2 - 1) is 1/2, a third
+    // of the way to contact loss, within [1.2, 1.5] (below the 1:2 region near omega = 2). At
+    // sigma = 0.013 that is 1.2, which saves the twelve points the steps' cap (5 zeta) takes
+    // from 1.5.
+    const double omega_top = std::clamp(std::sqrt(1.0 + 2.0 * sigma), 1.2, 1.5);
+    FrequencyResponseOptions options = Options(0.2, omega_top);
     options.stability = false;
     options.stop_after_two_folds = true;
     options.from_above = true;
@@ -437,7 +442,8 @@ class JumpsCommand final : public ResponseCommandBase {
       nlohmann::json grazing = nlohmann::json::array();
       for (const auto& g : r.grazing) grazing.push_back(EventJson(g, scales));
       const std::string warning = ContactLossWarning(r, method_ == "shooting");
-      PrintJson({{"sigma", sigma}, {"zeta", zeta}, {"method", method_}, {"folds", folds},
+      PrintJson({{"sigma", sigma}, {"zeta", zeta}, {"method", method_},
+                 {"omega_min", options.omega_min}, {"omega_max", options.omega_max}, {"folds", folds},
                  {"grazing", grazing}, {"summary", r.summary.BriefReport()},
                  {"note", note},
                  {"warnings", warning.empty() ? nlohmann::json::array() : nlohmann::json::array({warning})}});
