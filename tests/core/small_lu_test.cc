@@ -44,20 +44,21 @@ TEST(SmallLu, SolvesAndDeterminantsMatchEigen) {
   }
 }
 
-TEST(SmallLu, InPlaceFactorsAsTheCopy) {
+// One object reused across sizes factors as fresh ones: its buffer's layout (columns padded to
+// whole four-double vectors) changes with the size.
+TEST(SmallLu, ReusedAcrossSizesFactorsAsAFreshOne) {
   std::srand(11);
-  SmallLu copy, in_place;
-  for (int n : {5, 17, 5}) {  // a size change in between: the swapped buffer is resized
+  SmallLu reused;
+  for (int n : {5, 17, 5, 3}) {
     const Matrix a = Matrix::Random(n, n) + n * Matrix::Identity(n, n);
-    Matrix taken = a;
-    ASSERT_TRUE(copy.compute(a));
-    ASSERT_TRUE(in_place.ComputeInPlace(&taken));
-    EXPECT_EQ(taken.rows(), n);
-    EXPECT_EQ(taken.cols(), n);
+    SmallLu fresh;
+    ASSERT_TRUE(fresh.compute(a));
+    ASSERT_TRUE(reused.compute(a));
+    EXPECT_EQ(reused.rows(), n);
     const Vector b = Vector::Random(n);
     Vector x, y;
-    copy.solve(b, &x);
-    in_place.solve(b, &y);
+    fresh.solve(b, &x);
+    reused.solve(b, &y);
     EXPECT_EQ((x - y).lpNorm<Eigen::Infinity>(), 0.0) << n;
   }
 }

@@ -44,15 +44,12 @@ struct BorderedSolver {
   // mutable: Eigen 3.4's SparseLU determinant queries are not const.
   mutable Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> sparse;
 
-  // Factorises *m, whose entries it may take over (they are unspecified afterwards; its size
-  // is kept): the small LU factors in place instead of copying the matrix first.
-  bool compute(Matrix* matrix_in) {
-    const Matrix& m = *matrix_in;
+  bool compute(const Matrix& m) {
     use_sparse = sparse_above > 0 && m.rows() > sparse_above &&
                  static_cast<double>((m.array() != 0.0).count()) <
                      sparse_density * static_cast<double>(m.size());
     use_small = !use_sparse && m.rows() <= kSmallLuMax;
-    if (use_small) return small.ComputeInPlace(matrix_in);
+    if (use_small) return small.compute(m);
     if (!use_sparse) {
       dense.compute(m);
       return true;
@@ -186,7 +183,7 @@ bool Factorise(const ContinuationProblem& problem, Workspace& ws, const Vector& 
   if (!evaluated && !Evaluate(problem, ws, y)) return false;
   FillBordered(ws, border);
   ++ws.factorisations;
-  if (!ws.lu.compute(&ws.bordered)) return false;
+  if (!ws.lu.compute(ws.bordered)) return false;
   ws.factored = true;
   ws.border = border;
   ws.null_known = false;
@@ -901,7 +898,7 @@ bool SolveAtFixedLambda(const ContinuationProblem& problem, double lambda, Vecto
   NewtonMonitor monitor{options.newton_tolerance};
   for (int k = 0; k < 4 * options.max_newton_iterations; ++k) {
     if (!problem.Evaluate(*u, lambda, &residual, &jacobian, nullptr)) return false;
-    if (!lu.compute(&jacobian)) return false;
+    if (!lu.compute(jacobian)) return false;
     residual = -residual;
     lu.solve(residual, &delta);
     *u += delta;

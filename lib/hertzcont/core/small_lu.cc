@@ -1,36 +1,65 @@
 #include "hertzcont/core/small_lu.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <utility>
 
 namespace hertzcont {
+namespace {
 
-bool SmallLu::compute(const Matrix& a) {
-  lu_ = a;
-  return Factor();
+constexpr int kLanes = 4;  // doubles in an AVX2 vector
+constexpr std::uintptr_t kAlignment = kLanes * sizeof(double);
+// GCC's vector extension: the sweeps below are written in whole vectors, which the
+// auto-vectoriser did not find through the pointers into one buffer. (memcpy loads and
+// stores: no aliasing rules bent; they compile to single vector moves.)
+typedef double Quad __attribute__((vector_size(kAlignment)));
+
+template <typename T>
+T* AlignUp(T* p) {
+  const std::uintptr_t address = reinterpret_cast<std::uintptr_t>(p);
+  const std::uintptr_t skip = (kAlignment - address % kAlignment) % kAlignment;
+  return p + skip / sizeof(double);  // malloc aligns to 16 bytes at least: skip is whole doubles
 }
 
-bool SmallLu::ComputeInPlace(Matrix* a) {
-  lu_.swap(*a);  // O(1): the two buffers change hands
-  const bool ok = Factor();
-  a->resize(lu_.rows(), lu_.cols());  // allocates only when the old buffer had another size
-  return ok;
+}  // namespace
+
+const double* SmallLu::Factors() const { return AlignUp(store_.data()); }
+double* SmallLu::Factors() { return AlignUp(store_.data()); }
+
+bool SmallLu::compute(const Matrix& a) {
+  n_ = static_cast<int>(a.rows());
+  ld_ = (n_ + kLanes - 1) / kLanes * kLanes;
+  store_.resize(static_cast<size_t>(ld_) * n_ + kLanes);  // with slack for the alignment
+  double* m = Factors();
+  for (int j = 0; j < n_; ++j) {
+    double* column = m + static_cast<ptrdiff_t>(j) * ld_;
+    std::memcpy(column, a.data() + static_cast<ptrdiff_t>(j) * n_, sizeof(double) * n_);
+    std::fill(column + n_, column + ld_, 0.0);
+  }
+  return Factor();
 }
 
 // Right-looking elimination, two pivots per pass: columns k and k + 1 are factored first, then
 // the later columns take both rank-one updates in one sweep down their contiguous entries
-// (Eigen is column-major), two columns per sweep: each entry is loaded and stored once per
-// two pivots instead of once per pivot, and the pivot columns once per two columns. The
-// subtractions and their order are those of one pivot at a time, so are the results, to the
-// bit. Row swaps go across the whole matrix, so that solve() applies the permutation once.
+// (column-major), two columns per sweep: each entry is loaded and stored once per two pivots
+// instead of once per pivot, and the pivot columns once per two columns. The subtractions and
+// their order are those of one pivot at a time, so are the results, to the bit.
+// The sweeps start at the aligned vector holding row k + 2 and run through the padding: the
+// pivot columns are read from copies that are zero above row k + 2 (and in the padding), so
+// the rows above are left as they are (x - 0 - 0 = x), and the padding stays zero.
+// Row swaps go across the whole matrix, so that solve() applies the permutation once.
 __attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
-  const int n = static_cast<int>(lu_.rows());
+  const int n = n_, ld = ld_;
   pivot_.resize(static_cast<size_t>(n));
   inverse_diagonal_.resize(static_cast<size_t>(n));
   swaps_ = 0;
-  double* m = lu_.data();
-  const auto column = [&](int j) { return m + static_cast<ptrdiff_t>(j) * n; };
+  double* m = Factors();
+  const auto column = [&](int j) {
+    return static_cast<double*>(__builtin_assume_aligned(m + static_cast<ptrdiff_t>(j) * ld, 32));
+  };
   // Partial pivoting in column k (rows k..n-1), then its multipliers below the diagonal. A
   // row swap commutes with the updates still pending from earlier pivots: both rows carry
   // their multipliers along.
@@ -49,7 +78,7 @@ __attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
     if (!(largest > 0.0) || !std::isfinite(largest)) return false;
     if (p != k) {
       ++swaps_;
-      for (ptrdiff_t offset = 0; offset < static_cast<ptrdiff_t>(n) * n; offset += n) {
+      for (ptrdiff_t offset = 0; offset < static_cast<ptrdiff_t>(ld) * n; offset += ld) {
         std::swap(m[k + offset], m[p + offset]);
       }
     }
@@ -61,35 +90,63 @@ __attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
   int k = 0;
   for (; k + 1 < n; k += 2) {
     if (!pivot_and_scale(k)) return false;
-    const double* __restrict l0 = column(k);
     {
-      double* __restrict c = column(k + 1);
+      const double* multipliers = column(k);
+      double* c = column(k + 1);
       const double f0 = c[k];
-      for (int i = k + 1; i < n; ++i) c[i] -= f0 * l0[i];
+      for (int i = k + 1; i < n; ++i) c[i] -= f0 * multipliers[i];
     }
     if (!pivot_and_scale(k + 1)) return false;
-    const double* __restrict l1 = column(k + 1);
+    double* l0 = column(k);
+    double* l1 = column(k + 1);
     const double l0_next = l0[k + 1];  // after the second pivot's row swap
+    // The pivot columns are read from the aligned vector holding row k + 2 on: their entries
+    // above it (U's and row k + 1's multiplier) are set aside as zeros meanwhile.
+    const int start = (k + 2) / kLanes * kLanes;
+    double kept[2][kLanes];
+    for (int i = start; i < k + 2; ++i) {
+      kept[0][i - start] = l0[i];
+      kept[1][i - start] = l1[i];
+    }
+    // A separate loop: fused with the one above (with std::exchange), GCC 12's -O2 and -O3
+    // builds read column k + 1's entries as zeros (wrong factors from n = 2 on; -O1 right).
+    // Not pinned down; SmallLu.SolvesAndDeterminantsMatchEigen catches it.
+    for (int i = start; i < k + 2; ++i) {
+      l0[i] = 0.0;
+      l1[i] = 0.0;
+    }
+    // Rows from `start` to the padding's end of column c, less the two pivots' updates.
+    const auto update = [&](double* c, double f0, double f1, int b) {
+      Quad cv, a0, a1;
+      std::memcpy(&cv, c + b, sizeof cv);
+      std::memcpy(&a0, l0 + b, sizeof a0);
+      std::memcpy(&a1, l1 + b, sizeof a1);
+      cv = (cv - f0 * a0) - f1 * a1;
+      std::memcpy(c + b, &cv, sizeof cv);
+    };
     int j = k + 2;
     for (; j + 1 < n; j += 2) {
-      double* __restrict c = column(j);
-      double* __restrict d = c + n;
+      double* c = column(j);
+      double* d = column(j + 1);
       const double f0 = c[k], g0 = d[k];
       const double f1 = c[k + 1] - f0 * l0_next, g1 = d[k + 1] - g0 * l0_next;
       c[k + 1] = f1;
       d[k + 1] = g1;
-      for (int i = k + 2; i < n; ++i) {
-        const double a0 = l0[i], a1 = l1[i];
-        c[i] = (c[i] - f0 * a0) - f1 * a1;
-        d[i] = (d[i] - g0 * a0) - g1 * a1;
+      for (int b = start; b < ld; b += kLanes) {
+        update(c, f0, f1, b);
+        update(d, g0, g1, b);
       }
     }
     if (j < n) {
-      double* __restrict c = column(j);
+      double* c = column(j);
       const double f0 = c[k];
       const double f1 = c[k + 1] - f0 * l0_next;
       c[k + 1] = f1;
-      for (int i = k + 2; i < n; ++i) c[i] = (c[i] - f0 * l0[i]) - f1 * l1[i];
+      for (int b = start; b < ld; b += kLanes) update(c, f0, f1, b);
+    }
+    for (int i = start; i < k + 2; ++i) {
+      l0[i] = kept[0][i - start];
+      l1[i] = kept[1][i - start];
     }
   }
   return k == n || pivot_and_scale(k);  // the last pivot, when n is odd: nothing after it
@@ -97,22 +154,41 @@ __attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
 
 __attribute__((target_clones("avx2", "default"))) void SmallLu::solve(const Vector& b,
                                                                        Vector* x) const {
-  const int n = rows();
+  const int n = rows(), ld = ld_;
   if (x != &b) *x = b;  // sized once: no allocation after the first solve
   double* __restrict y = x->data();
   for (int k = 0; k < n; ++k) std::swap(y[k], y[pivot_[static_cast<size_t>(k)]]);
-  const double* __restrict m = lu_.data();
+  const double* __restrict m = Factors();
   const double* __restrict inverse_diagonal = inverse_diagonal_.data();
-  const auto column = [&](int j) { return m + static_cast<ptrdiff_t>(j) * n; };
+  const auto column = [&](int j) { return m + static_cast<ptrdiff_t>(j) * ld; };
   // L y = P b, then U x = y, by columns (axpy down each column), four columns per sweep: a
   // column at a time, each sweep waited on the last one's store of the next entry, and at
   // these sizes the solves were bound by that latency. The four entries are solved first,
   // then their updates go down the rest in one sweep, subtracted in the same order as one
-  // column at a time, so the results are the same to the bit. No alias checks (restrict),
-  // no division on the chain.
+  // column at a time, so the results are the same to the bit. No division on the chain.
+  // Each sweep covers whole aligned vectors of the columns: from row j + 4 down (j a multiple
+  // of four), and up from row 0 to a multiple of four (the columns at the bottom that do not
+  // fit four to a sweep go first, one at a time).
+  // Rows [from, to) less a0 c0 + ... + a3 c3, in that order, where c(k+1) = ck + step.
+  const auto sweep = [&](int from, int to, const double* c0, ptrdiff_t step, double a0,
+                         double a1, double a2, double a3) {
+    const double *c1 = c0 + step, *c2 = c1 + step, *c3 = c2 + step;
+    int i = from;
+    for (; i + kLanes <= to; i += kLanes) {
+      Quad v, w0, w1, w2, w3;
+      std::memcpy(&v, y + i, sizeof v);
+      std::memcpy(&w0, c0 + i, sizeof w0);
+      std::memcpy(&w1, c1 + i, sizeof w1);
+      std::memcpy(&w2, c2 + i, sizeof w2);
+      std::memcpy(&w3, c3 + i, sizeof w3);
+      v = (((v - a0 * w0) - a1 * w1) - a2 * w2) - a3 * w3;
+      std::memcpy(y + i, &v, sizeof v);
+    }
+    for (; i < to; ++i) y[i] = (((y[i] - a0 * c0[i]) - a1 * c1[i]) - a2 * c2[i]) - a3 * c3[i];
+  };
   int j = 0;
   for (; j + 4 <= n; j += 4) {
-    const double *c0 = column(j), *c1 = c0 + n, *c2 = c1 + n, *c3 = c2 + n;
+    const double *c0 = column(j), *c1 = c0 + ld, *c2 = c1 + ld;
     const double a0 = y[j];
     const double a1 = y[j + 1] - a0 * c0[j + 1];
     const double a2 = (y[j + 2] - a0 * c0[j + 2]) - a1 * c1[j + 2];
@@ -122,9 +198,7 @@ __attribute__((target_clones("avx2", "default"))) void SmallLu::solve(const Vect
     y[j + 3] = a3;
     // A null vector's right-hand side is a unit vector: its leading entries stay zero.
     if (a0 == 0.0 && a1 == 0.0 && a2 == 0.0 && a3 == 0.0) continue;
-    for (int i = j + 4; i < n; ++i) {
-      y[i] = (((y[i] - a0 * c0[i]) - a1 * c1[i]) - a2 * c2[i]) - a3 * c3[i];
-    }
+    sweep(j + 4, n, c0, ld, a0, a1, a2, a3);
   }
   for (; j < n; ++j) {
     const double* col = column(j);
@@ -132,9 +206,14 @@ __attribute__((target_clones("avx2", "default"))) void SmallLu::solve(const Vect
     if (yj == 0.0) continue;
     for (int i = j + 1; i < n; ++i) y[i] -= yj * col[i];
   }
-  j = n - 1;
+  for (j = n - 1; j >= 0 && j % kLanes != kLanes - 1; --j) {
+    const double* col = column(j);
+    const double yj = y[j] * inverse_diagonal[j];
+    y[j] = yj;
+    for (int i = 0; i < j; ++i) y[i] -= yj * col[i];
+  }
   for (; j >= 3; j -= 4) {
-    const double *c0 = column(j), *c1 = c0 - n, *c2 = c1 - n, *c3 = c2 - n;
+    const double *c0 = column(j), *c1 = c0 - ld, *c2 = c1 - ld;
     const double a0 = y[j] * inverse_diagonal[j];
     const double a1 = (y[j - 1] - a0 * c0[j - 1]) * inverse_diagonal[j - 1];
     const double a2 = ((y[j - 2] - a0 * c0[j - 2]) - a1 * c1[j - 2]) * inverse_diagonal[j - 2];
@@ -144,24 +223,17 @@ __attribute__((target_clones("avx2", "default"))) void SmallLu::solve(const Vect
     y[j - 1] = a1;
     y[j - 2] = a2;
     y[j - 3] = a3;
-    for (int i = 0; i < j - 3; ++i) {
-      y[i] = (((y[i] - a0 * c0[i]) - a1 * c1[i]) - a2 * c2[i]) - a3 * c3[i];
-    }
-  }
-  for (; j >= 0; --j) {
-    const double* col = column(j);
-    const double yj = y[j] * inverse_diagonal[j];
-    y[j] = yj;
-    for (int i = 0; i < j; ++i) y[i] -= yj * col[i];
+    sweep(0, j - 3, c0, -ld, a0, a1, a2, a3);
   }
 }
 
 int SmallLu::Sign(double* log_abs) const {
   const int n = rows();
+  const double* m = Factors();
   int sign = swaps_ % 2 == 0 ? 1 : -1;
   double log_sum = 0.0;
   for (int i = 0; i < n; ++i) {
-    const double d = lu_(i, i);
+    const double d = m[static_cast<ptrdiff_t>(i) * ld_ + i];
     if (!(d != 0.0)) return 0;
     if (d < 0.0) sign = -sign;
     log_sum += std::log(std::abs(d));

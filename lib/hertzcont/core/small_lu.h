@@ -14,18 +14,24 @@ class SmallLu {
   /// Factorises a (square) as P a = L U; false when a pivot is zero or not finite (the
   /// factors are then unusable).
   bool compute(const Matrix& a);
-  /// The same, taking over *a's storage instead of copying it: *a keeps its size, its
-  /// entries are unspecified afterwards.
-  bool ComputeInPlace(Matrix* a);
   /// x = a^-1 b, into *x (which may be b itself).
   void solve(const Vector& b, Vector* x) const;
   /// The sign of det(a) (0 if singular) and log |det(a)|.
   int Sign(double* log_abs) const;
-  int rows() const { return static_cast<int>(lu_.rows()); }
+  int rows() const { return n_; }
 
  private:
-  bool Factor();  // lu_ in place
-  Matrix lu_;              // L below the diagonal (unit diagonal implied), U on and above
+  bool Factor();  // the factors in place of the copy of a
+  // Column-major, leading dimension ld_, from the first 32-byte boundary in store_.
+  const double* Factors() const;
+  double* Factors();
+  int n_ = 0;
+  // Columns padded to whole four-double vectors, with zeros in the padding rows: the
+  // elimination's sweeps then run over aligned vectors only, without scalar remainders.
+  int ld_ = 0;
+  // The factors (L below the diagonal, unit diagonal implied; U on and above), then two
+  // columns of scratch (the pivot columns' multipliers), after an offset to a 32-byte boundary.
+  std::vector<double> store_;
   std::vector<int> pivot_;  // row k was swapped with row pivot_[k] at step k
   std::vector<double> inverse_diagonal_;  // 1 / U(k, k)
   int swaps_ = 0;
