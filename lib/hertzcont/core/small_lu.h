@@ -29,8 +29,8 @@ class SmallLu {
   // Columns padded to whole four-double vectors, with zeros in the padding rows: the
   // elimination's sweeps then run over aligned vectors only, without scalar remainders.
   int ld_ = 0;
-  // The factors (L below the diagonal, unit diagonal implied; U on and above), then two
-  // columns of scratch (the pivot columns' multipliers), after an offset to a 32-byte boundary.
+  // The factors (L below the diagonal, unit diagonal implied; U on and above), after an offset
+  // to a 32-byte boundary.
   std::vector<double> store_;
   std::vector<int> pivot_;  // row k was swapped with row pivot_[k] at step k
   std::vector<double> inverse_diagonal_;  // 1 / U(k, k)
