@@ -712,10 +712,15 @@ std::vector<std::pair<int, std::pair<double, double>>> SignChanges(
 
 // Locates the sign changes of the tangent's lambda component (folds) and of each monitor
 // between points a and b (b at arclength h from a along ta), both on the current
-// discretisation.
+// discretisation. `roots` holds, for each sign change (its `which`), where along the segment
+// its event was found: as it comes in, those of an earlier pass over the same segment on a
+// coarser discretisation, where each search starts; as it goes out, this pass's.
 void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
                   const ContinuationOptions& options, const BranchPoint& a, const BranchPoint& b,
-                  double h, int index, std::vector<Event>* events) {
+                  double h, int index, std::vector<Event>* events,
+                  std::vector<std::pair<int, double>>* roots) {
+  const std::vector<std::pair<int, double>> earlier = std::move(*roots);
+  roots->clear();
   const Vector yb = Stack(b.u, b.lambda);
   const Segment segment{problem, ws, options, Stack(a.u, a.lambda), a.tangent, &yb, &b.tangent, h};
   const int n = static_cast<int>(a.u.size());
@@ -772,9 +777,13 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
     if (which == -2) {
       found = LocateBranchPoint(problem, segment, options, h, values.first, &best, &root, &bracket);
     } else {
+      double first_estimate = which == -1 ? segment.StationaryLambda() : NAN;
+      for (const auto& [earlier_which, s] : earlier) {
+        if (earlier_which == which) first_estimate = s;
+      }
       found = FindRoot(g, 0.0, values.first, h, values.second, options.event_tolerance, &root,
-                       &bracket, value_tolerance, may_extrapolate, &extrapolated,
-                       which == -1 ? segment.StationaryLambda() : NAN);
+                       &bracket, value_tolerance, may_extrapolate, &extrapolated, first_estimate);
+      if (found) roots->push_back({which, root});
     }
     Event event;
     event.type = which == -1   ? EventType::kFold
@@ -1203,6 +1212,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       // dropped the events of a segment that asked for a fourth: a grazing orbit of the
       // paper's rig whose segment started at 11 harmonics and needed 128.)
       constexpr int kMaxPasses = 16;
+      std::vector<std::pair<int, double>> roots;  // each pass starts where the last found
       for (int pass = 0;; ++pass) {
         BranchPoint start_point = branch.points.back();
         if (start_point.u.size() != problem.num_unknowns() && !carry(&start_point)) {
@@ -1212,7 +1222,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
         const double s_end = start_point.tangent.dot(Stack(point.u, point.lambda) -
                                                      Stack(start_point.u, start_point.lambda));
         LocateEvents(problem, ws, options, start_point, point, s_end > 0.0 ? s_end : h_used,
-                     index, &branch.events);
+                     index, &branch.events, &roots);
         bool refined = false;
         for (size_t e = first; e < branch.events.size() && !refined && pass + 1 < kMaxPasses; ++e) {
           refined = problem.Adapt(branch.events[e].point.u, branch.events[e].point.lambda,
