@@ -55,7 +55,10 @@ NotConverged RunFailed(const FrequencyResponse& r, bool shooting) {
 
 // Harmonic balance of the switched force converges only algebraically in H: say so whenever
 // a result loses contact, with the largest truncation estimate among those orbits.
-std::string ContactLossWarning(const FrequencyResponse& r, bool shooting) {
+// Over the orbits reported: the points and folds of a curve (frf), or its folds alone (jumps,
+// whose path to them is not printed and runs at a looser tolerance; a grazing orbit only
+// touches).
+std::string ContactLossWarning(const FrequencyResponse& r, bool shooting, bool events_only = false) {
   if (shooting) return "";  // exact across contact loss: nothing to warn about
   double worst = 0.0;
   int count = 0;
@@ -64,11 +67,13 @@ std::string ContactLossWarning(const FrequencyResponse& r, bool shooting) {
     ++count;
     worst = std::max(worst, o.truncation_estimate);
   };
-  for (const auto& p : r.points) consider(p.orbit);
+  if (!events_only) {
+    for (const auto& p : r.points) consider(p.orbit);
+  }
   for (const auto& f : r.folds) consider(f.orbit);
   if (count == 0) return "";
-  return "contact loss on " + std::to_string(count) +
-         " orbits: harmonic balance of the impacting contact converges slowly in H (largest "
+  return "contact loss on " + std::to_string(count) + (count == 1 ? " orbit" : " orbits") +
+         ": harmonic balance of the impacting contact converges slowly in H (largest "
          "truncation estimate " + Num(worst, 2) + "); treat those results as approximate";
 }
 
@@ -410,6 +415,11 @@ class JumpsCommand final : public ResponseCommandBase {
     options.stop_after_two_folds = true;
     options.from_above = true;
     options.harmonic_balance.fft_plans = std::make_shared<FftPlans>();  // a second run reuses them
+    // Only the events are reported: the path to them runs at 100 x --tolerance, with fewer
+    // harmonics, and each event is refined to --tolerance where it is found (at sigma = 0.013
+    // the same folds to the last digit, 6.6 % fewer instructions in the process; on the
+    // paper's rig, whose path loses contact, 15 %).
+    options.harmonic_balance.path_truncation_tolerance = std::min(1e-3, 100.0 * tolerance_);
     Progress progress(StderrIsTerminal() && !json_);
     FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
     if (!r.ok()) throw RunFailed(r, method_ == "shooting");
@@ -441,7 +451,7 @@ class JumpsCommand final : public ResponseCommandBase {
       for (const auto& f : r.folds) folds.push_back(EventJson(f, scales));
       nlohmann::json grazing = nlohmann::json::array();
       for (const auto& g : r.grazing) grazing.push_back(EventJson(g, scales));
-      const std::string warning = ContactLossWarning(r, method_ == "shooting");
+      const std::string warning = ContactLossWarning(r, method_ == "shooting", true);
       PrintJson({{"sigma", sigma}, {"zeta", zeta}, {"method", method_},
                  {"omega_min", options.omega_min}, {"omega_max", options.omega_max}, {"folds", folds},
                  {"grazing", grazing}, {"summary", r.summary.BriefReport()},
@@ -453,7 +463,8 @@ class JumpsCommand final : public ResponseCommandBase {
               << "): sigma = " << Num(sigma) << ", zeta = " << Num(zeta) << "\n";
     FrfCommand::PrintEvents(r, scales);
     if (!note.empty()) std::cout << "note: " << note << "\n";
-    if (const std::string warning = ContactLossWarning(r, method_ == "shooting"); !warning.empty()) {
+    if (const std::string warning = ContactLossWarning(r, method_ == "shooting", true);
+        !warning.empty()) {
       std::cout << "warning: " << warning << "\n";
     }
     return kExitOk;

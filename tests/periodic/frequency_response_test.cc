@@ -128,6 +128,48 @@ TEST(FrequencyResponse, DefaultAccuracyHoldsAtEveryPoint) {
   }
 }
 
+// Only the events wanted (hertzcont jumps): the path traced at a looser truncation tolerance
+// (1e-7) and each event refined to the strict one (1e-9) where it is found. The folds must keep
+// the accuracy the benchmark asks for (1e-9 in omega, 1e-8 in their states) against folds
+// located at a fixed H = 64, as the strict curve does (measured: omega 1.8e-13 and 1.2e-15
+// off, the states 1.5e-9 at most), while the path runs at fewer harmonics (measured: 212
+// against 259 over the points; between the folds 8 to 11 where the strict curve has 12 to 19).
+TEST(FrequencyResponse, ALooserPathKeepsTheFoldsAtTheStrictTolerance) {
+  FrequencyResponseOptions options;
+  options.stability = false;
+  const FrequencyResponse strict = HertzFrequencyResponse(0.013, 0.005, options);
+  options.harmonic_balance.path_truncation_tolerance = 1e-7;
+  const FrequencyResponse loose = HertzFrequencyResponse(0.013, 0.005, options);
+  FrequencyResponseOptions converged = options;
+  converged.harmonic_balance.harmonics = 64;
+  converged.harmonic_balance.min_harmonics = 64;
+  converged.harmonic_balance.adaptive = false;
+  const FrequencyResponse c = HertzFrequencyResponse(0.013, 0.005, converged);
+  ASSERT_EQ(loose.folds.size(), 2u) << loose.BriefReport();
+  ASSERT_EQ(c.folds.size(), 2u);
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_TRUE(loose.folds[f].located);
+    EXPECT_NEAR(loose.folds[f].omega, c.folds[f].omega, 1e-9);
+    EXPECT_NEAR(loose.folds[f].orbit.eta_min, c.folds[f].orbit.eta_min, 1e-8);
+    EXPECT_NEAR(loose.folds[f].orbit.eta_max, c.folds[f].orbit.eta_max, 1e-8);
+    EXPECT_NEAR(loose.folds[f].orbit.ft_rms, c.folds[f].orbit.ft_rms, 1e-8);
+    EXPECT_LE(loose.folds[f].orbit.truncation_estimate, 1e-9);  // refined there
+  }
+  const auto harmonics = [](const FrequencyResponse& r) {
+    int sum = 0;
+    for (const ResponsePoint& p : r.points) sum += p.orbit.harmonics;
+    return sum;
+  };
+  EXPECT_LT(harmonics(loose), 0.9 * harmonics(strict));
+  for (const ResponsePoint& p : loose.points) EXPECT_LE(p.orbit.truncation_estimate, 1e-7);
+  // Below the strict tolerance it means nothing: refused.
+  HarmonicBalanceOptions bad;
+  bad.path_truncation_tolerance = 1e-10;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_EQ(why, "path_truncation_tolerance = 1e-10 must be 0 or lie in [truncation_tolerance, 1e-2)");
+}
+
 TEST(FrequencyResponse, ChordStepsLocateTheSameFoldsAsNewton) {
   // The benchmark curve with the default chord corrector and with Newton's factorisation at
   // every iteration: both locate each fold where its tangent's omega component vanishes, to

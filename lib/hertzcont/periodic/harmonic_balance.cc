@@ -73,6 +73,11 @@ bool HarmonicBalanceOptions::IsValid(std::string* why) const {
                     "be >= 3 (below that the Jacobian's spectra alias onto the unknowns)", why) &&
          CheckField(truncation_tolerance > 0.0 && truncation_tolerance < 1e-2,
                     "truncation_tolerance", truncation_tolerance, "lie in (0, 1e-2)", why) &&
+         CheckField(path_truncation_tolerance == 0.0 ||
+                        (path_truncation_tolerance >= truncation_tolerance &&
+                         path_truncation_tolerance < 1e-2),
+                    "path_truncation_tolerance", path_truncation_tolerance,
+                    "be 0 or lie in [truncation_tolerance, 1e-2)", why) &&
          CheckField(hill_harmonics >= 0, "hill_harmonics", hill_harmonics, "be >= 0", why) &&
          CheckField(subharmonic >= 1 && subharmonic <= 16 &&
                         subharmonic <= std::min(min_harmonics, harmonics),
@@ -797,7 +802,9 @@ int HarmonicBalance::AdaptedHarmonics(const Vector& u, AdaptPurpose purpose) con
   // An event point is refined like a branch point but never coarsened (it may be the hardest
   // orbit of its segment, and it is located on the segment's discretisation).
   const bool event = purpose == AdaptPurpose::kEventPoint;
-  const double tolerance = options_.truncation_tolerance;
+  const double tolerance = event || options_.path_truncation_tolerance == 0.0
+                               ? options_.truncation_tolerance
+                               : options_.path_truncation_tolerance;
   int target = harmonics_;
   if (estimate > tolerance) {
     const int extra = rho < 1.0 ? static_cast<int>(std::ceil(std::log(tolerance / estimate) / std::log(rho)))

@@ -41,6 +41,10 @@ struct HarmonicBalanceOptions {
   /// eta_min, eta_max and ft_rms are within 1.3e-9 of their H = 128 values at every point and
   /// its folds within 1e-13 (tests/periodic/frequency_response_test.cc).
   double truncation_tolerance{1e-9};
+  /// The branch's points' own target when only its events are wanted (0: the same): events
+  /// (folds, grazing, ...) are still refined to truncation_tolerance, but the path to them
+  /// runs at fewer harmonics. `hertzcont jumps` traces at 100 x its tolerance.
+  double path_truncation_tolerance{0.0};
   /// Harmonics of the Hill matrix for stability (0: no stability monitor). Capped at H.
   int hill_harmonics{24};
   /// How the Hill matrix's exponents are found: the few nearest zero by shift-invert Arnoldi
