@@ -406,10 +406,11 @@ class JumpsCommand final : public ResponseCommandBase {
     // far to the left when the contact bounces (from below, superharmonic resonances near
     // omega = 1/2 would add folds of their own). The contact softens, so nothing folds above
     // omega = 1: the start is where the linear amplitude sigma / (omega^2 - 1) is 1/2, a third
-    // of the way to contact loss, within [1.2, 1.5] (below the 1:2 region near omega = 2). At
-    // sigma = 0.013 that is 1.2, which saves the twelve points the steps' cap (5 zeta) takes
-    // from 1.5.
-    const double omega_top = std::clamp(std::sqrt(1.0 + 2.0 * sigma), 1.2, 1.5);
+    // of the way to contact loss, within [1.05, 1.5] (below the 1:2 region near omega = 2).
+    // At sigma = 0.013 that is 1.05: 20 points instead of 36 from 1.5 (the steps' cap is
+    // 5 zeta). (On the paper's rig, whose path loses contact, the cost varies by 2-3x with
+    // the start however it is chosen: 0.34 s from 1.05, 0.38 s from 1.2, 0.9 s from 1.5.)
+    const double omega_top = std::clamp(std::sqrt(1.0 + 2.0 * sigma), 1.05, 1.5);
     FrequencyResponseOptions options = Options(0.2, omega_top);
     options.stability = false;
     options.stop_after_two_folds = true;

@@ -221,10 +221,10 @@ TEST(Cli, JumpsJsonGivesBothFoldsWithTheirDirections) {
   // AUTO-07p (data/reference/public_checks.json): 0.956378235770 and 0.983393310361.
   EXPECT_NEAR(j["folds"][0]["omega"].get<double>(), 0.956378235770, 1e-11);
   EXPECT_NEAR(j["folds"][1]["omega"].get<double>(), 0.983393310361, 1e-11);
-  // The search came down from 1.2: sqrt(1 + 2 sigma) = 1.013, where the linear amplitude
+  // The search came down from 1.05: sqrt(1 + 2 sigma) = 1.013, where the linear amplitude
   // would reach 1/2, lies below the window's floor.
   EXPECT_EQ(j["omega_min"].get<double>(), 0.2);
-  EXPECT_EQ(j["omega_max"].get<double>(), 1.2);
+  EXPECT_EQ(j["omega_max"].get<double>(), 1.05);
   for (const auto& fold : j["folds"]) {
     for (const char* key : {"omega", "eta_min", "eta_max", "ft_rms", "jump"}) {
       EXPECT_TRUE(fold.contains(key)) << key;
