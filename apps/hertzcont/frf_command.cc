@@ -58,7 +58,8 @@ NotConverged RunFailed(const FrequencyResponse& r, bool shooting) {
 // Over the orbits reported: the points and folds of a curve (frf), or its folds alone (jumps,
 // whose path to them is not printed and runs at a looser tolerance; a grazing orbit only
 // touches).
-std::string ContactLossWarning(const FrequencyResponse& r, bool shooting, bool events_only = false) {
+std::string ContactLossWarning(const FrequencyResponse& r, bool shooting,
+                               bool events_only = false) {
   if (shooting) return "";  // exact across contact loss: nothing to warn about
   double worst = 0.0;
   int count = 0;
@@ -420,7 +421,8 @@ class JumpsCommand final : public ResponseCommandBase {
     // harmonics, and each event is refined to --tolerance where it is found (at sigma = 0.013
     // the same folds to the last digit, 6.6 % fewer instructions in the process; on the
     // paper's rig, whose path loses contact, 15 %).
-    options.harmonic_balance.path_truncation_tolerance = std::min(1e-3, 100.0 * tolerance_);
+    options.harmonic_balance.path_truncation_tolerance =
+        std::max(tolerance_, std::min(1e-3, 100.0 * tolerance_));
     Progress progress(StderrIsTerminal() && !json_);
     FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
     if (!r.ok()) throw RunFailed(r, method_ == "shooting");
@@ -453,11 +455,17 @@ class JumpsCommand final : public ResponseCommandBase {
       nlohmann::json grazing = nlohmann::json::array();
       for (const auto& g : r.grazing) grazing.push_back(EventJson(g, scales));
       const std::string warning = ContactLossWarning(r, method_ == "shooting", true);
-      PrintJson({{"sigma", sigma}, {"zeta", zeta}, {"method", method_},
-                 {"omega_min", options.omega_min}, {"omega_max", options.omega_max}, {"folds", folds},
-                 {"grazing", grazing}, {"summary", r.summary.BriefReport()},
+      PrintJson({{"sigma", sigma},
+                 {"zeta", zeta},
+                 {"method", method_},
+                 {"omega_min", options.omega_min},
+                 {"omega_max", options.omega_max},
+                 {"folds", folds},
+                 {"grazing", grazing},
+                 {"summary", r.summary.BriefReport()},
                  {"note", note},
-                 {"warnings", warning.empty() ? nlohmann::json::array() : nlohmann::json::array({warning})}});
+                 {"warnings",
+                  warning.empty() ? nlohmann::json::array() : nlohmann::json::array({warning})}});
       return kExitOk;
     }
     std::cout << "Jumps (" << (method_ == "shooting" ? "shooting" : "harmonic balance")

@@ -225,6 +225,8 @@ TEST(Cli, JumpsJsonGivesBothFoldsWithTheirDirections) {
   // would reach 1/2, lies below the window's floor.
   EXPECT_EQ(j["omega_min"].get<double>(), 0.2);
   EXPECT_EQ(j["omega_max"].get<double>(), 1.05);
+  // The path's tolerance (100 x --tolerance, at most 1e-3) never falls below --tolerance.
+  EXPECT_EQ(RunCli("jumps --sigma 0.013 --zeta 0.005 --tolerance 5e-3").status, 0);
   for (const auto& fold : j["folds"]) {
     for (const char* key : {"omega", "eta_min", "eta_max", "ft_rms", "jump"}) {
       EXPECT_TRUE(fold.contains(key)) << key;

@@ -167,7 +167,8 @@ TEST(FrequencyResponse, ALooserPathKeepsTheFoldsAtTheStrictTolerance) {
   bad.path_truncation_tolerance = 1e-10;
   std::string why;
   EXPECT_FALSE(bad.IsValid(&why));
-  EXPECT_EQ(why, "path_truncation_tolerance = 1e-10 must be 0 or lie in [truncation_tolerance, 1e-2)");
+  EXPECT_EQ(why,
+            "path_truncation_tolerance = 1e-10 must be 0 or lie in [truncation_tolerance, 1e-2)");
 }
 
 TEST(FrequencyResponse, ChordStepsLocateTheSameFoldsAsNewton) {

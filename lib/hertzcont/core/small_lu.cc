@@ -48,8 +48,9 @@ bool SmallLu::compute(const Matrix& a) {
 // instead of once per pivot, and the pivot columns once per two columns. The subtractions and
 // their order are those of one pivot at a time, so are the results, to the bit.
 // The sweeps start at the aligned vector holding row k + 2 and run through the padding: the
-// pivot columns are read from copies that are zero above row k + 2 (and in the padding), so
-// the rows above are left as they are (x - 0 - 0 = x), and the padding stays zero.
+// pivot columns' entries above row k + 2 are set aside as zeros meanwhile (and their padding
+// is zero), so the rows above are left as they are (x - 0 - 0 = x), and the padding stays
+// zero. (The default clone, SSE2 only, was checked against the tests on its own as well.)
 // Row swaps go across the whole matrix, so that solve() applies the permutation once.
 __attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
   const int n = n_, ld = ld_;
