@@ -434,15 +434,15 @@ bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
   return Factorise(problem, ws, y, orientation) && NullVectorOfFactorisation(ws, t);
 }
 
-// sign(t . w) from the held factorisation of [F_u F_lambda; b^T] (BranchPoint::orientation):
-// det = b . w and t is parallel to w, so sign(t . w) = sign(det) sign(b . t). (The dense
-// determinant's sign is the permutation's times the signs of U's diagonal: its magnitude would
-// overflow.)
 // Radians between two unit vectors.
 double AngleBetween(const Vector& a, const Vector& b) {
   return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
 }
 
+// sign(t . w) from the held factorisation of [F_u F_lambda; b^T] (BranchPoint::orientation):
+// det = b . w and t is parallel to w, so sign(t . w) = sign(det) sign(b . t). (The dense
+// determinant's sign is the permutation's times the signs of U's diagonal: its magnitude would
+// overflow.)
 int Orientation(const Workspace& ws, const Vector& t, double* log_abs_det = nullptr) {
   double log_sum = 0.0;
   const int sign = ws.lu.Sign(&log_sum);
