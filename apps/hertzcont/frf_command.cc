@@ -18,7 +18,8 @@ nlohmann::json OrbitJson(const OrbitSummary& o) {
   return {{"eta_min", o.eta_min},     {"eta_max", o.eta_max},
           {"amp_h1", o.amp_h1},       {"ft_rms", o.ft_rms},
           {"mean_load", o.mean_load}, {"contact_loss", o.min_gap <= 0.0},
-          {"harmonics", o.harmonics}, {"truncation_estimate", o.truncation_estimate}};
+          {"harmonics", o.harmonics}, {"samples", o.samples},
+          {"truncation_estimate", o.truncation_estimate}};
 }
 
 // Floquet multipliers as [re, im] pairs.

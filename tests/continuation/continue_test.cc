@@ -382,7 +382,7 @@ TEST(Continue, FoldEventsLieOnTheBranchWithTheirNullVectors) {
     ++folds;
     EXPECT_TRUE(e.located);
     const int n = static_cast<int>(e.point.u.size());
-    problem.SetHarmonics((n - 1) / 2);
+    problem.SetHarmonics((n - 1) / 2, e.point.discretisation);
     double residual;
     const Vector null = FreshNullVector(problem, e.point.u, e.point.lambda, e.point.tangent,
                                         &residual);

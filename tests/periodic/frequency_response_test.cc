@@ -2,15 +2,15 @@
 
 #include <gtest/gtest.h>
 
-#include "support/fitted_order.h"
-
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "hertzcont/analytic/multiple_scales.h"
 #include "hertzcont/continuation/continue.h"
 #include "hertzcont/model/hertz_contact.h"
+#include "support/fitted_order.h"
 
 namespace hertzcont {
 namespace {
@@ -171,6 +171,50 @@ TEST(FrequencyResponse, ALooserPathKeepsTheFoldsAtTheStrictTolerance) {
             "path_truncation_tolerance = 1e-10 must be 0 or lie in [truncation_tolerance, 1e-2)");
 }
 
+// Both curves have two folds, the first's located, agreeing in omega and in eta's extremes.
+void ExpectTheSameTwoFolds(const FrequencyResponse& a, const FrequencyResponse& b,
+                           double omega_tolerance, double orbit_tolerance) {
+  ASSERT_EQ(a.folds.size(), 2u) << a.BriefReport();
+  ASSERT_EQ(b.folds.size(), 2u) << b.BriefReport();
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_TRUE(a.folds[f].located);
+    EXPECT_NEAR(a.folds[f].omega, b.folds[f].omega, omega_tolerance);
+    EXPECT_NEAR(a.folds[f].orbit.eta_min, b.folds[f].orbit.eta_min, orbit_tolerance);
+    EXPECT_NEAR(a.folds[f].orbit.eta_max, b.folds[f].orbit.eta_max, orbit_tolerance);
+  }
+}
+
+TEST(FrequencyResponse, FewerSamplesWhereTheForceAllowsThemKeepTheCurve) {
+  // Three samples per harmonic where the force's aliases are negligible (the default) against
+  // four everywhere: two discretisations of the same curve. The aliases allowed (a tenth of
+  // the truncation tolerance, 1e-9, in the force) bound the orbits' differences: 1e-10.
+  // Measured: 8 points with 64 samples instead of 128 or 32 instead of 64; the jump-down fold
+  // 1.8e-13 apart in omega and 8e-12 in eta_min, the points 1.9e-12 at most.
+  FrequencyResponseOptions options;
+  options.stability = false;
+  const FrequencyResponse lean = HertzFrequencyResponse(0.013, 0.005, options);
+  options.harmonic_balance.lean_samples_per_harmonic = 0;
+  const FrequencyResponse four = HertzFrequencyResponse(0.013, 0.005, options);
+  ExpectTheSameTwoFolds(lean, four, 1e-11, 1e-10);
+  EXPECT_NEAR(lean.folds[0].orbit.ft_rms, four.folds[0].orbit.ft_rms, 1e-10);
+  EXPECT_NEAR(lean.folds[1].orbit.ft_rms, four.folds[1].orbit.ft_rms, 1e-10);
+  ASSERT_EQ(lean.points.size(), four.points.size());
+  int fewer = 0;
+  double worst = 0.0;
+  for (size_t i = 0; i < lean.points.size(); ++i) {
+    const OrbitSummary& a = lean.points[i].orbit;
+    const OrbitSummary& b = four.points[i].orbit;
+    worst = std::max({worst, std::abs(lean.points[i].omega - four.points[i].omega),
+                      std::abs(a.eta_min - b.eta_min), std::abs(a.eta_max - b.eta_max),
+                      std::abs(a.ft_rms - b.ft_rms)});
+    EXPECT_GE(a.samples, 3 * a.harmonics);
+    if (a.samples < 4 * a.harmonics) ++fewer;
+  }
+  EXPECT_LT(worst, 1e-10);
+  EXPECT_GE(fewer, 4);
+  EXPECT_EQ(four.points[0].orbit.samples, 32);
+}
+
 TEST(FrequencyResponse, ChordStepsLocateTheSameFoldsAsNewton) {
   // The benchmark curve with the default chord corrector and with Newton's factorisation at
   // every iteration: both locate each fold where its tangent's omega component vanishes, to
@@ -183,14 +227,7 @@ TEST(FrequencyResponse, ChordStepsLocateTheSameFoldsAsNewton) {
   const FrequencyResponse chord = HertzFrequencyResponse(0.013, 0.005, options);
   options.continuation.chord_contraction = 0.0;
   const FrequencyResponse newton = HertzFrequencyResponse(0.013, 0.005, options);
-  ASSERT_EQ(chord.folds.size(), 2u) << chord.BriefReport();
-  ASSERT_EQ(newton.folds.size(), 2u) << newton.BriefReport();
-  for (int f = 0; f < 2; ++f) {
-    EXPECT_TRUE(chord.folds[f].located);
-    EXPECT_NEAR(chord.folds[f].omega, newton.folds[f].omega, 1e-12);
-    EXPECT_NEAR(chord.folds[f].orbit.eta_min, newton.folds[f].orbit.eta_min, 1e-8);
-    EXPECT_NEAR(chord.folds[f].orbit.eta_max, newton.folds[f].orbit.eta_max, 1e-8);
-  }
+  ExpectTheSameTwoFolds(chord, newton, 1e-12, 1e-8);
   EXPECT_LT(chord.summary.factorisations, 0.6 * newton.summary.factorisations)
       << chord.BriefReport() << "\n" << newton.BriefReport();
 }
@@ -207,7 +244,7 @@ TEST(FrequencyResponse, SharedFftPlansGiveTheSameCurve) {
   const int planned = options.harmonic_balance.fft_plans->sizes();
   const FrequencyResponse second = HertzFrequencyResponse(0.013, 0.005, options);
   EXPECT_EQ(options.harmonic_balance.fft_plans->sizes(), planned);
-  EXPECT_GE(planned, 3);  // the curve changes H through three sample counts at least
+  EXPECT_GE(planned, 2);  // the curve changes H through two sample counts at least
   for (const FrequencyResponse* r : {&first, &second}) {
     ASSERT_EQ(r->points.size(), own.points.size());
     for (size_t i = 0; i < own.points.size(); ++i) {

@@ -110,6 +110,54 @@ TEST(HarmonicBalanceOptions, DefaultsAreValid) {
   EXPECT_NE(why.find("samples_per_harmonic = 2"), std::string::npos);
 }
 
+// Amplitudes of the Hertz force's harmonics (closed contact, without damping) on the orbit
+// u by the trapezoidal rule on 4096 phases, spectrally exact for this analytic force and
+// independent of the AFT's transforms.
+std::vector<double> HertzForceHarmonics(const HarmonicBalance& hb, const Vector& u, int highest) {
+  constexpr int kPhases = 4096;
+  std::vector<std::complex<double>> sums(static_cast<size_t>(highest) + 1);
+  for (int j = 0; j < kPhases; ++j) {
+    const double phi = 2.0 * std::numbers::pi * j / kPhases;
+    const double force = std::pow(1.0 + 2.0 * hb.SeriesValue(u, 0, phi) / 3.0, 1.5);
+    for (int k = 0; k <= highest; ++k)
+      sums[static_cast<size_t>(k)] += force * std::polar(1.0, -k * phi);
+  }
+  std::vector<double> amplitudes;
+  for (const auto& sum : sums) amplitudes.push_back(2.0 * std::abs(sum) / kPhases);
+  return amplitudes;
+}
+
+TEST(HarmonicBalance, AliasEstimateReadsAndExtrapolatesTheForceHarmonicItNames) {
+  // The benchmark curve's jump-down fold, its hardest orbit (H = 19, the most of the curve).
+  FrequencyResponseOptions options;
+  options.stability = false;
+  const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
+  ASSERT_EQ(r.folds.size(), 2u);
+  const ResponseEvent& fold = r.folds[0];
+  const HertzContact model(0.005);
+  HarmonicBalance hb(model, HertzContact::Load(0.013, 0.0));
+  const int h = (static_cast<int>(fold.state.size()) - 1) / 2;
+  ASSERT_EQ(h, 19);
+  hb.SetHarmonics(h);
+  ASSERT_EQ(hb.num_samples(), 128);
+  // With 64 samples the nearest alias is harmonic 64 - 19 = 45; the estimate takes the
+  // largest of 44-46 (pairs of neighbours).
+  const std::vector<double> exact = HertzForceHarmonics(hb, fold.state, 46);
+  const double nearest = std::max({exact[44], exact[45], exact[46]});
+  // Read at 128 samples, where harmonic 45 is aliased only by harmonic 83. 1e-4: the FFT's
+  // rounding, about 1e-16 of the force's mean (1), is 3e-6 of these harmonics (~3e-11).
+  const double read = hb.AliasEstimate(fold.state, fold.omega, h, 64);
+  EXPECT_NEAR(read / nearest, 1.0, 1e-4) << read << " against " << nearest;
+  // Extrapolated at 64 samples from harmonics 21 and 29 (measured 8 % high). The harmonics'
+  // decay ratio drifts from 0.62 at k = 15 to 0.71 at 45: a geometric extrapolation from the
+  // same two harmonics had been 2.9x low.
+  hb.SetHarmonics(h, 64);
+  const double extrapolated = hb.AliasEstimate(fold.state, fold.omega, h, 64);
+  EXPECT_NEAR(extrapolated / exact[45], 1.0, 0.25) << extrapolated << " against " << exact[45];
+  // Below a tenth of the truncation tolerance (1e-9): the curve keeps 64 samples here.
+  EXPECT_LT(extrapolated, 1e-10);
+}
+
 TEST(HarmonicBalance, HertzJacobianMatchesFiniteDifferences) {
   const HertzContact model(0.01);
   HarmonicBalanceOptions options;
@@ -407,7 +455,7 @@ TEST(HarmonicBalance, HertzOrbitsMatchCvodeSteadyStates) {
   int lower = 0, upper = 0;
   for (const BranchPoint& p : branch.points) {
     if (p.monitors[1] >= 0.0) continue;  // unstable: CVODE cannot settle on it
-    hb.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2);
+    hb.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2, p.discretisation);
     const OrbitSummary s = hb.Summarize(p.u, p.lambda);
     const Vector q0 = V1(hb.SeriesValue(p.u, 0, 0.0));
     const Vector v0 = V1(p.lambda * hb.SeriesValue(p.u, 0, 0.0, 1));
@@ -512,7 +560,7 @@ TEST(HarmonicBalance, HillExponentsMatchCvodeFloquetMultipliers) {
   ASSERT_TRUE(branch.summary.ok());
   int unstable = 0;
   for (const BranchPoint& p : branch.points) {
-    hb.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2);
+    hb.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2, p.discretisation);
     const auto exponents = hb.FloquetExponents(p.u, p.lambda);
     ASSERT_EQ(exponents.size(), 2u);
     const double period = 2 * std::numbers::pi / p.lambda;

@@ -18,6 +18,8 @@ struct BranchPoint {
   /// (det [F_u F_lambda; b^T] = b . w): it keeps its sign through folds and changes it at
   /// simple branch points. 0 where unknown.
   int orientation{};
+  /// The problem's discretisation() the point was computed at (with u's size).
+  int discretisation{};
 };
 
 /// kBranchPoint: another branch crosses this one (the orientation changes sign).

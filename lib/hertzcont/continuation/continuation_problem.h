@@ -49,6 +49,9 @@ class ContinuationProblem {
   /// driver then skips the tangent at the old one, which the change discards. (false: no
   /// hint, the tangent is made in any case.)
   virtual bool WouldAdapt(const Vector& /*u*/, double /*lambda*/) const { return false; }
+  /// What identifies the discretisation beside num_unknowns() (0: nothing; harmonic balance:
+  /// its time samples, which Adapt may change at the same size). Points record it.
+  virtual int discretisation() const { return 0; }
 };
 
 }  // namespace hertzcont

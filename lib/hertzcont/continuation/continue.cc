@@ -463,7 +463,8 @@ Vector MonitorsAt(const ContinuationProblem& problem, const Vector& y) {
 BranchPoint MakePoint(const ContinuationProblem& problem, const Vector& y, const Vector& t,
                       int iterations) {
   const int n = static_cast<int>(y.size()) - 1;
-  return BranchPoint{y.head(n), y[n], t, MonitorsAt(problem, y), iterations};
+  return BranchPoint{
+      y.head(n), y[n], t, MonitorsAt(problem, y), iterations, 0, problem.discretisation()};
 }
 
 Vector Stack(const Vector& u, double lambda) {
@@ -1215,7 +1216,9 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       std::vector<std::pair<int, double>> roots;  // each pass starts where the last found
       for (int pass = 0;; ++pass) {
         BranchPoint start_point = branch.points.back();
-        if (start_point.u.size() != problem.num_unknowns() && !carry(&start_point)) {
+        const bool same = start_point.u.size() == problem.num_unknowns() &&
+                          start_point.discretisation == problem.discretisation();
+        if (!same && !carry(&start_point)) {
           return refinement_failed(start_point.lambda);
         }
         const size_t first = branch.events.size();

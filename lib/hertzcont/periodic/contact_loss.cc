@@ -94,6 +94,7 @@ class DampingFamily final : public TwoParameterPeriodic {
     return hb_.AdaptOrbit(u, purpose);
   }
   Vector RemapOrbit(const Vector& v) const override { return hb_.RemapOrbit(v); }
+  int discretisation() const override { return hb_.discretisation(); }
 
  private:
   HertzContact& model_;
@@ -143,9 +144,10 @@ class HertzOrbits {
     u << linear.SeriesValue(c, 0, 0.0), omega * linear.SeriesValue(c, 0, 0.0, 1);
     return u;
   }
-  // Matches the discretisation to a vector (HB's H follows its size).
-  void Fit(const Vector& u) {
-    if (hb_) hb_->SetHarmonics((static_cast<int>(u.size()) - 1) / 2);
+  // Matches the discretisation to a vector (HB's H follows its size; its samples are the
+  // point's discretisation, or 0: samples_per_harmonic's).
+  void Fit(const Vector& u, int samples = 0) {
+    if (hb_) hb_->SetHarmonics((static_cast<int>(u.size()) - 1) / 2, samples);
   }
   OrbitSummary Summarize(const Vector& u, double omega, double sigma) {
     if (hb_) {
@@ -339,7 +341,7 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
     for (const int direction : {-toward_cusp, toward_cusp}) {
       // In sigma: unit amplitude, so that the systems' forcing scale is sigma itself.
       HertzOrbits orbits(zeta_at(lambda0), options, parameter.is_zeta ? parameter.fixed : 1.0);
-      orbits.Fit(fold.point.u);
+      orbits.Fit(fold.point.u, fold.point.discretisation);
       TwoParameterPeriodic& family = parameter.is_zeta ? orbits.orbit_in_zeta() : orbits.orbit();
       const int n = static_cast<int>(fold.point.u.size());
       Vector z0(n + 1);
@@ -490,7 +492,7 @@ bool FirstGrazingOrbit(double zeta, const TwoParameterOptions& options, double e
       *u = e.point.u;
       *omega = e.point.lambda;
       *sigma = s;
-      orbits->Fit(*u);
+      orbits->Fit(*u, e.point.discretisation);
       return true;
     }
   }

@@ -270,7 +270,7 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
   const int stability_monitor = problem.num_monitors() - 2;  // the last is period doubling's
   const bool has_stability = hb_options.hill_harmonics > 0;
   const auto summarize = [&](const BranchPoint& p) {
-    problem.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2);
+    problem.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2, p.discretisation);
     return problem.Summarize(p.u, p.lambda);
   };
   for (const BranchPoint& p : branch.points) {
@@ -286,7 +286,7 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
   const auto multipliers = [&](const BranchPoint& p) {
     std::vector<std::complex<double>> m;
     if (!has_stability) return m;
-    problem.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2);
+    problem.SetHarmonics((static_cast<int>(p.u.size()) - 1) / 2, p.discretisation);
     const double period = 2.0 * std::numbers::pi / p.lambda;
     for (const auto& mu : problem.FloquetExponents(p.u, p.lambda)) m.push_back(std::exp(mu * period));
     return m;

@@ -23,6 +23,9 @@ int SamplesFor(int harmonics, int per_harmonic) {
 // per extremum, at every point's monitor and summary).
 constexpr double kExtremumPhaseStep = 1e-9;
 
+// Alias limits (lean_samples_per_harmonic), as fractions of truncation_tolerance.
+constexpr double kAliasKeep = 1e-1, kAliasSwitch = 1e-2;
+
 // Index of the coefficient: c0 -> 0, a_k -> 2k - 1, b_k -> 2k.
 inline int A(int k) { return 2 * k - 1; }
 inline int B(int k) { return 2 * k; }
@@ -71,6 +74,11 @@ bool HarmonicBalanceOptions::IsValid(std::string* why) const {
                     max_harmonics, "lie in [harmonics, 4096]", why) &&
          CheckField(samples_per_harmonic >= 3, "samples_per_harmonic", samples_per_harmonic,
                     "be >= 3 (below that the Jacobian's spectra alias onto the unknowns)", why) &&
+         CheckField(
+             lean_samples_per_harmonic == 0 || (lean_samples_per_harmonic >= 3 &&
+                                                lean_samples_per_harmonic <= samples_per_harmonic),
+             "lean_samples_per_harmonic", lean_samples_per_harmonic,
+             "be 0 or lie in [3, samples_per_harmonic]", why) &&
          CheckField(truncation_tolerance > 0.0 && truncation_tolerance < 1e-2,
                     "truncation_tolerance", truncation_tolerance, "lie in (0, 1e-2)", why) &&
          CheckField(path_truncation_tolerance == 0.0 ||
@@ -112,11 +120,15 @@ HarmonicBalance::HarmonicBalance(const Oscillator& model, const HarmonicLoad& lo
 
 HarmonicBalance::~HarmonicBalance() = default;
 
-void HarmonicBalance::SetHarmonics(int harmonics) {
+void HarmonicBalance::SetHarmonics(int harmonics, int samples) {
   RequireArgument(harmonics >= options_.subharmonic,
                   "HarmonicBalance: harmonics must be >= subharmonic (the forcing's harmonic)");
+  // The Jacobian's spectra reach index 2 H, which must not alias onto the unknowns.
+  RequireArgument(samples == 0 || samples >= 3 * harmonics,
+                  "HarmonicBalance: samples = " + std::to_string(samples) +
+                      " must be 0 or >= " + std::to_string(3 * harmonics) + " (3 per harmonic)");
   harmonics_ = harmonics;
-  samples_ = SamplesFor(harmonics, options_.samples_per_harmonic);
+  samples_ = samples > 0 ? samples : SamplesFor(harmonics, options_.samples_per_harmonic);
   auto& fft = ffts_[samples_];
   if (!fft) fft = std::make_unique<RealFft>(samples_, options_.fft_plans.get());
   work_->Resize(n_, harmonics_, samples_);
@@ -616,6 +628,7 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   Work& w = *work_;
   OrbitSummary s;
   s.harmonics = harmonics_;
+  s.samples = samples_;
   const double spacing = 2.0 * std::numbers::pi / samples_;
   int j_min = 0, j_max = 0;
   for (int j = 1; j < samples_; ++j) {
@@ -784,15 +797,84 @@ double HarmonicBalance::TruncationEstimate(const Vector& u, double* decay) const
   return estimate;
 }
 
-bool HarmonicBalance::Adapt(const Vector& u, double /*lambda*/, AdaptPurpose purpose) {
-  const int target = AdaptedHarmonics(u, purpose);
-  if (target == harmonics_) return false;
-  SetHarmonics(target);
+double HarmonicBalance::AliasEstimate(const Vector& u, double omega, int harmonics,
+                                      int samples) const {
+  Work& w = *work_;
+  const bool without_velocity = Sample(u, omega > 0.0 ? omega : 1.0, false, true);
+  if (!without_velocity && !(omega > 0.0)) return INFINITY;
+  RealFft& fft = *ffts_.at(samples_);
+  auto spectrum = fft.spectrum();
+  auto real = fft.real();
+  const double scale = 2.0 / samples_;
+  const auto amplitude = [&](int k) { return scale * std::abs(spectrum[static_cast<size_t>(k)]); };
+  // Neighbours in pairs: orbits with only odd (or only even) harmonics stay honest.
+  const auto pair = [&](int k) { return std::max(amplitude(k), amplitude(k - 1)); };
+  const int source = samples - harmonics;
+  // Extrapolation reads two harmonics above H: `top` a little below N / 2, where the value
+  // computed with N samples is aliased by harmonic N - top, about r^6 of it (12 % at the
+  // benchmark curve's hardest orbit), and `low` eight below.
+  const int top = samples_ / 2 - 3;
+  const int low = std::max(harmonics_ + 2, top - 8);
+  if (source + 1 > samples_ / 2 - 1 && top <= low) return INFINITY;
+  double estimate = 0.0;
+  for (int d = 0; d < n_; ++d) {
+    for (int j = 0; j < samples_; ++j) real[static_cast<size_t>(j)] = w.f(d, j);
+    fft.Forward();
+    double value;
+    if (source + 1 <= samples_ / 2 - 1) {
+      value = std::max(pair(source), pair(source + 1));
+    } else {
+      // As C k^(-5/2) r^k, the Hertz force's own decay (its 3/2-power branch point lies off
+      // the real axis): within 5 % at the benchmark curve's hardest orbit. Fitted at two
+      // harmonics, the form errs high for every decay C k^b r^k with b > -5/2 (geometric
+      // decay, b = 0: 1.4x high there).
+      const auto scaled = [&](int k) { return pair(k) * std::pow(k, 2.5); };
+      const double high_value = scaled(top), low_value = scaled(low);
+      double rho = 1.0;
+      if (low_value > 0.0) rho = std::min(1.0, std::pow(high_value / low_value, 1.0 / (top - low)));
+      value = pair(top) * std::pow(static_cast<double>(top) / source, 2.5) *
+              std::pow(rho, source - top);
+    }
+    estimate = std::max(estimate, value);
+  }
+  return std::isfinite(estimate) ? estimate : INFINITY;
+}
+
+bool HarmonicBalance::Adapt(const Vector& u, double lambda, AdaptPurpose purpose) {
+  const auto [harmonics, samples] = AdaptedDiscretisation(u, lambda, purpose);
+  if (harmonics == harmonics_ && samples == samples_) return false;
+  SetHarmonics(harmonics, samples);
   return true;
 }
 
-bool HarmonicBalance::WouldAdapt(const Vector& u, double /*lambda*/) const {
-  return AdaptedHarmonics(u, AdaptPurpose::kBranchPoint) != harmonics_;
+bool HarmonicBalance::WouldAdapt(const Vector& u, double lambda) const {
+  return AdaptedDiscretisation(u, lambda, AdaptPurpose::kBranchPoint) !=
+         std::make_pair(harmonics_, samples_);
+}
+
+std::pair<int, int> HarmonicBalance::AdaptedDiscretisation(const Vector& u, double lambda,
+                                                           AdaptPurpose purpose) const {
+  const int harmonics = AdaptedHarmonics(u, purpose);
+  const int safe = SamplesFor(harmonics, options_.samples_per_harmonic);
+  if (!options_.adaptive) return {harmonics_, samples_};
+  const int lean = options_.lean_samples_per_harmonic > 0
+                       ? SamplesFor(harmonics, options_.lean_samples_per_harmonic)
+                       : safe;
+  if (lean >= safe) return {harmonics, safe};
+  const double omega = parameter_ == Parameter::kOmega ? lambda : load_.omega;
+  AliasMemo& memo = alias_memo_;
+  if (!(memo.omega == omega && memo.harmonics == harmonics && memo.samples == lean &&
+        memo.read_at == samples_ && memo.u.size() == u.size() && memo.u == u)) {
+    memo = AliasMemo{u, omega, harmonics, lean, samples_, AliasEstimate(u, omega, harmonics, lean)};
+  }
+  const double alias = memo.value;
+  // Keeping the lean count asks for less than switching to it: no back and forth.
+  const double limit =
+      (samples_ == lean ? kAliasKeep : kAliasSwitch) * options_.truncation_tolerance;
+  int samples = alias <= limit ? lean : safe;
+  // An event point is never coarsened (see AdaptedHarmonics).
+  if (purpose == AdaptPurpose::kEventPoint) samples = std::max(samples, samples_);
+  return {harmonics, samples};
 }
 
 int HarmonicBalance::AdaptedHarmonics(const Vector& u, AdaptPurpose purpose) const {

@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hertzcont/continuation/continuation_problem.h"
@@ -34,6 +35,14 @@ struct HarmonicBalanceOptions {
   /// 3/2-power force is not polynomial, so some aliasing is unavoidable; 4 per harmonic keeps
   /// it below the truncation error of a smooth orbit (aliases come from harmonics >= N - H).
   int samples_per_harmonic{4};
+  /// With `adaptive`, the fewer samples per harmonic (>= 3; 0: none) used where the force's
+  /// spectrum shows its aliases to be negligible. The retained harmonics' aliases come from
+  /// force harmonics >= N - H: that one, read or extrapolated from the force sampled at the
+  /// current N, must stay below a tenth of truncation_tolerance (a hundredth to switch to the
+  /// fewer samples). Near grazing the force's kink keeps its spectrum high, and N stays at
+  /// samples_per_harmonic's. On the benchmark curve: 8 % fewer instructions, the same folds to
+  /// 2e-13 (tests/periodic/frequency_response_test.cc).
+  int lean_samples_per_harmonic{3};
   /// Adapt H along the branch so that the estimated truncation error stays near the tolerance.
   bool adaptive{true};
   /// Target of the truncation estimate: amplitude of the first omitted harmonic, predicted
@@ -71,6 +80,7 @@ struct OrbitSummary {
   double min_gap{};             ///< smallest gap over the orbit (< 0: contact loss)
   double truncation_estimate{}; ///< estimated amplitude of the first omitted harmonic
   int harmonics{};
+  int samples{};  ///< time samples N (0: not harmonic balance)
 };
 
 class HarmonicBalance final : public ContinuationProblem, public TwoParameterPeriodic {
@@ -89,8 +99,11 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   int harmonics() const { return harmonics_; }
   int num_samples() const { return samples_; }
   int num_dofs() const { return n_; }
-  /// Sets H (and N); vectors of the old size can be carried over with Remap().
-  void SetHarmonics(int harmonics);
+  /// Sets H and N (0: samples_per_harmonic's count; a point's own is its discretisation);
+  /// vectors of the old size can be carried over with Remap().
+  void SetHarmonics(int harmonics, int samples = 0);
+  /// The time samples N.
+  int discretisation() const override { return samples_; }
 
   int num_unknowns() const override { return n_ * (2 * harmonics_ + 1); }
   /// An FFT pair and the force samples, against the O(H^2) Jacobian fill and O(H^3) LU.
@@ -136,12 +149,21 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   int hill_fallbacks() const { return hill_fallbacks_; }
   /// Estimated truncation error (see truncation_tolerance) and the decay ratio per harmonic.
   double TruncationEstimate(const Vector& u, double* decay = nullptr) const;
+  /// Amplitude of the force's harmonic N' - H' on the orbit u (the current discretisation):
+  /// the nearest of the aliases a discretisation with H' harmonics and N' samples folds onto
+  /// its retained harmonics. Read from the force sampled at the current N, or extrapolated
+  /// geometrically from its highest harmonics when N' - H' lies beyond N / 2. omega <= 0:
+  /// unknown (infinite unless the force sampled does not depend on the velocity).
+  double AliasEstimate(const Vector& u, double omega, int harmonics, int samples) const;
   /// q[dof] and its phi-derivatives at phase phi from the series.
   double SeriesValue(const Vector& u, int dof, double phi, int derivative = 0) const;
 
  private:
   struct Work;
-  // The harmonics Adapt would choose at u (the current ones when it would keep them).
+  // The harmonics and samples Adapt would choose at u (the current ones when it would keep
+  // them).
+  std::pair<int, int> AdaptedDiscretisation(const Vector& u, double lambda,
+                                            AdaptPurpose purpose) const;
   int AdaptedHarmonics(const Vector& u, AdaptPurpose purpose) const;
   // Fills the q, q' and force samples, and the force Jacobians' samples when asked. With
   // damping_apart, where every gap is positive and the model declares its closed-contact
@@ -187,6 +209,15 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   // solvers that change a model's damping run without stability.)
   mutable std::map<std::vector<double>, std::vector<std::complex<double>>> exponents_;
   mutable int hill_fallbacks_ = 0;
+  // The last alias estimate (WouldAdapt and then Adapt ask for it at the same point): its
+  // orbit, omega, the candidate H' and N', the N it was read at, and the value.
+  struct AliasMemo {
+    Vector u;
+    double omega = 0.0;
+    int harmonics = 0, samples = 0, read_at = 0;
+    double value = 0.0;
+  };
+  mutable AliasMemo alias_memo_;
   std::unique_ptr<Work> work_;
 };
 

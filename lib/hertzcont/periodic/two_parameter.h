@@ -22,10 +22,12 @@ class TwoParameterPeriodic {
   /// the orbit cannot be computed.
   virtual bool LeastGapAt(const Vector& u, double omega, double scale, double* gap,
                           Vector* gradient_u, Vector* gradient_p) const = 0;
-  /// May refine the discretisation at an accepted point (true when it changed n).
+  /// May refine the discretisation at an accepted point (true when it changed it).
   virtual bool AdaptOrbit(const Vector& /*u*/, AdaptPurpose /*purpose*/) { return false; }
   /// Carries a vector of the old size to the current discretisation.
   virtual Vector RemapOrbit(const Vector& v) const { return v; }
+  /// As ContinuationProblem::discretisation.
+  virtual int discretisation() const { return 0; }
 };
 
 /// Grazing orbits: G(u; omega, s) = 0 and least gap = 0, unknowns (u, omega), lambda = s.
@@ -39,6 +41,7 @@ class GrazingSystem final : public ContinuationProblem {
                 Vector* jacobian_lambda) const override;
   bool Adapt(const Vector& z, double lambda, AdaptPurpose purpose) override;
   Vector Remap(const Vector& v) const override;
+  int discretisation() const override { return orbit_.discretisation(); }
 
  private:
   TwoParameterPeriodic& orbit_;
@@ -68,6 +71,7 @@ class FoldSystem final : public ContinuationProblem {
   /// Re-centres the bordering vectors on the current null vectors (and follows H changes).
   bool Adapt(const Vector& z, double lambda, AdaptPurpose purpose) override;
   Vector Remap(const Vector& v) const override;
+  int discretisation() const override { return orbit_.discretisation(); }
 
  private:
   // The test function g with the right and left null vectors v, w of the bordered system.
