@@ -825,9 +825,9 @@ double HarmonicBalance::AliasEstimate(const Vector& u, double omega, int harmoni
       value = std::max(pair(source), pair(source + 1));
     } else {
       // As C k^(-5/2) r^k, the Hertz force's own decay (its 3/2-power branch point lies off
-      // the real axis): within 5 % at the benchmark curve's hardest orbit. Fitted at two
-      // harmonics, the form errs high for every decay C k^b r^k with b > -5/2 (geometric
-      // decay, b = 0: 1.4x high there).
+      // the real axis): 8 % high at the benchmark curve's hardest orbit, where a geometric
+      // extrapolation was 2.9x low. Fitted at two harmonics, the form errs high for every
+      // decay C k^b r^k with b > -5/2 (docs/theory.md).
       const auto scaled = [&](int k) { return pair(k) * std::pow(k, 2.5); };
       const double high_value = scaled(top), low_value = scaled(low);
       double rho = 1.0;
@@ -854,9 +854,9 @@ bool HarmonicBalance::WouldAdapt(const Vector& u, double lambda) const {
 
 std::pair<int, int> HarmonicBalance::AdaptedDiscretisation(const Vector& u, double lambda,
                                                            AdaptPurpose purpose) const {
+  if (!options_.adaptive) return {harmonics_, samples_};
   const int harmonics = AdaptedHarmonics(u, purpose);
   const int safe = SamplesFor(harmonics, options_.samples_per_harmonic);
-  if (!options_.adaptive) return {harmonics_, samples_};
   const int lean = options_.lean_samples_per_harmonic > 0
                        ? SamplesFor(harmonics, options_.lean_samples_per_harmonic)
                        : safe;

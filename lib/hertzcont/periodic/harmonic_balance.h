@@ -152,8 +152,9 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   /// Amplitude of the force's harmonic N' - H' on the orbit u (the current discretisation):
   /// the nearest of the aliases a discretisation with H' harmonics and N' samples folds onto
   /// its retained harmonics. Read from the force sampled at the current N, or extrapolated
-  /// geometrically from its highest harmonics when N' - H' lies beyond N / 2. omega <= 0:
-  /// unknown (infinite unless the force sampled does not depend on the velocity).
+  /// from two of its harmonics below N / 2 when N' - H' lies beyond (docs/theory.md, section
+  /// 6). omega <= 0: unknown (infinite unless the force sampled does not depend on the
+  /// velocity).
   double AliasEstimate(const Vector& u, double omega, int harmonics, int samples) const;
   /// q[dof] and its phi-derivatives at phase phi from the series.
   double SeriesValue(const Vector& u, int dof, double phi, int derivative = 0) const;
