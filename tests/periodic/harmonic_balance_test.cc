@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <complex>
 #include <numbers>
+#include <stdexcept>
 
 #include "hertzcont/continuation/continue.h"
 #include "hertzcont/model/duffing_oscillator.h"
@@ -156,6 +157,10 @@ TEST(HarmonicBalance, AliasEstimateReadsAndExtrapolatesTheForceHarmonicItNames) 
   EXPECT_NEAR(extrapolated / exact[45], 1.0, 0.25) << extrapolated << " against " << exact[45];
   // Below a tenth of the truncation tolerance (1e-9): the curve keeps 64 samples here.
   EXPECT_LT(extrapolated, 1e-10);
+  // Fewer than three samples per harmonic, or an orbit of another size, are refused.
+  EXPECT_THROW(hb.AliasEstimate(fold.state, fold.omega, h, 3 * h - 1), std::invalid_argument);
+  EXPECT_THROW(hb.AliasEstimate(Vector::Zero(5), fold.omega, h, 64), std::invalid_argument);
+  EXPECT_THROW(hb.SetHarmonics(h, 3 * h - 1), std::invalid_argument);
 }
 
 TEST(HarmonicBalance, HertzJacobianMatchesFiniteDifferences) {

@@ -124,9 +124,11 @@ void HarmonicBalance::SetHarmonics(int harmonics, int samples) {
   RequireArgument(harmonics >= options_.subharmonic,
                   "HarmonicBalance: harmonics must be >= subharmonic (the forcing's harmonic)");
   // The Jacobian's spectra reach index 2 H, which must not alias onto the unknowns.
-  RequireArgument(samples == 0 || samples >= 3 * harmonics,
-                  "HarmonicBalance: samples = " + std::to_string(samples) +
-                      " must be 0 or >= " + std::to_string(3 * harmonics) + " (3 per harmonic)");
+  if (samples != 0 && samples < 3 * harmonics) {  // the message only when it is needed
+    RequireArgument(false, "HarmonicBalance: samples = " + std::to_string(samples) +
+                               " must be 0 or >= " + std::to_string(3 * harmonics) +
+                               " (3 per harmonic)");
+  }
   harmonics_ = harmonics;
   samples_ = samples > 0 ? samples : SamplesFor(harmonics, options_.samples_per_harmonic);
   auto& fft = ffts_[samples_];
@@ -799,6 +801,16 @@ double HarmonicBalance::TruncationEstimate(const Vector& u, double* decay) const
 
 double HarmonicBalance::AliasEstimate(const Vector& u, double omega, int harmonics,
                                       int samples) const {
+  // The messages only when they are needed: adaptation asks at every point.
+  if (u.size() != num_unknowns()) {
+    RequireArgument(false, "AliasEstimate: u has size " + std::to_string(u.size()) +
+                               ", the problem " + std::to_string(num_unknowns()) + " unknowns");
+  }
+  if (harmonics < 1 || samples < 3 * harmonics) {
+    RequireArgument(false, "AliasEstimate: samples = " + std::to_string(samples) +
+                               " must be >= " + std::to_string(3 * std::max(harmonics, 1)) +
+                               " (3 per harmonic)");
+  }
   Work& w = *work_;
   const bool without_velocity = Sample(u, omega > 0.0 ? omega : 1.0, false, true);
   if (!without_velocity && !(omega > 0.0)) return INFINITY;

@@ -154,7 +154,8 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   /// its retained harmonics. Read from the force sampled at the current N, or extrapolated
   /// from two of its harmonics below N / 2 when N' - H' lies beyond (docs/theory.md, section
   /// 6). omega <= 0: unknown (infinite unless the force sampled does not depend on the
-  /// velocity).
+  /// velocity). Throws std::invalid_argument unless samples >= 3 harmonics >= 3 and u has
+  /// the current size.
   double AliasEstimate(const Vector& u, double omega, int harmonics, int samples) const;
   /// q[dof] and its phi-derivatives at phase phi from the series.
   double SeriesValue(const Vector& u, int dof, double phi, int derivative = 0) const;
