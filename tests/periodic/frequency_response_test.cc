@@ -128,6 +128,19 @@ TEST(FrequencyResponse, DefaultAccuracyHoldsAtEveryPoint) {
   }
 }
 
+// Both curves have two folds, those of `a` located, agreeing in omega and in eta's extremes.
+void ExpectTheSameTwoFolds(const FrequencyResponse& a, const FrequencyResponse& b,
+                           double omega_tolerance, double orbit_tolerance) {
+  ASSERT_EQ(a.folds.size(), 2u) << a.BriefReport();
+  ASSERT_EQ(b.folds.size(), 2u) << b.BriefReport();
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_TRUE(a.folds[f].located);
+    EXPECT_NEAR(a.folds[f].omega, b.folds[f].omega, omega_tolerance);
+    EXPECT_NEAR(a.folds[f].orbit.eta_min, b.folds[f].orbit.eta_min, orbit_tolerance);
+    EXPECT_NEAR(a.folds[f].orbit.eta_max, b.folds[f].orbit.eta_max, orbit_tolerance);
+  }
+}
+
 // Only the events wanted (hertzcont jumps): the path traced at a looser truncation tolerance
 // (1e-7) and each event refined to the strict one (1e-9) where it is found. The folds must keep
 // the accuracy the benchmark asks for (1e-9 in omega, 1e-8 in their states) against folds
@@ -145,13 +158,8 @@ TEST(FrequencyResponse, ALooserPathKeepsTheFoldsAtTheStrictTolerance) {
   converged.harmonic_balance.min_harmonics = 64;
   converged.harmonic_balance.adaptive = false;
   const FrequencyResponse c = HertzFrequencyResponse(0.013, 0.005, converged);
-  ASSERT_EQ(loose.folds.size(), 2u) << loose.BriefReport();
-  ASSERT_EQ(c.folds.size(), 2u);
+  ASSERT_NO_FATAL_FAILURE(ExpectTheSameTwoFolds(loose, c, 1e-9, 1e-8));
   for (int f = 0; f < 2; ++f) {
-    EXPECT_TRUE(loose.folds[f].located);
-    EXPECT_NEAR(loose.folds[f].omega, c.folds[f].omega, 1e-9);
-    EXPECT_NEAR(loose.folds[f].orbit.eta_min, c.folds[f].orbit.eta_min, 1e-8);
-    EXPECT_NEAR(loose.folds[f].orbit.eta_max, c.folds[f].orbit.eta_max, 1e-8);
     EXPECT_NEAR(loose.folds[f].orbit.ft_rms, c.folds[f].orbit.ft_rms, 1e-8);
     EXPECT_LE(loose.folds[f].orbit.truncation_estimate, 1e-9);  // refined there
   }
@@ -171,19 +179,6 @@ TEST(FrequencyResponse, ALooserPathKeepsTheFoldsAtTheStrictTolerance) {
             "path_truncation_tolerance = 1e-10 must be 0 or lie in [truncation_tolerance, 1e-2)");
 }
 
-// Both curves have two folds, the first's located, agreeing in omega and in eta's extremes.
-void ExpectTheSameTwoFolds(const FrequencyResponse& a, const FrequencyResponse& b,
-                           double omega_tolerance, double orbit_tolerance) {
-  ASSERT_EQ(a.folds.size(), 2u) << a.BriefReport();
-  ASSERT_EQ(b.folds.size(), 2u) << b.BriefReport();
-  for (int f = 0; f < 2; ++f) {
-    EXPECT_TRUE(a.folds[f].located);
-    EXPECT_NEAR(a.folds[f].omega, b.folds[f].omega, omega_tolerance);
-    EXPECT_NEAR(a.folds[f].orbit.eta_min, b.folds[f].orbit.eta_min, orbit_tolerance);
-    EXPECT_NEAR(a.folds[f].orbit.eta_max, b.folds[f].orbit.eta_max, orbit_tolerance);
-  }
-}
-
 TEST(FrequencyResponse, FewerSamplesWhereTheForceAllowsThemKeepTheCurve) {
   // Three samples per harmonic where the force's aliases are negligible (the default) against
   // four everywhere: two discretisations of the same curve. The aliases allowed (a tenth of
@@ -195,7 +190,7 @@ TEST(FrequencyResponse, FewerSamplesWhereTheForceAllowsThemKeepTheCurve) {
   const FrequencyResponse lean = HertzFrequencyResponse(0.013, 0.005, options);
   options.harmonic_balance.lean_samples_per_harmonic = 0;
   const FrequencyResponse four = HertzFrequencyResponse(0.013, 0.005, options);
-  ExpectTheSameTwoFolds(lean, four, 1e-11, 1e-10);
+  ASSERT_NO_FATAL_FAILURE(ExpectTheSameTwoFolds(lean, four, 1e-11, 1e-10));
   EXPECT_NEAR(lean.folds[0].orbit.ft_rms, four.folds[0].orbit.ft_rms, 1e-10);
   EXPECT_NEAR(lean.folds[1].orbit.ft_rms, four.folds[1].orbit.ft_rms, 1e-10);
   ASSERT_EQ(lean.points.size(), four.points.size());
@@ -227,7 +222,7 @@ TEST(FrequencyResponse, ChordStepsLocateTheSameFoldsAsNewton) {
   const FrequencyResponse chord = HertzFrequencyResponse(0.013, 0.005, options);
   options.continuation.chord_contraction = 0.0;
   const FrequencyResponse newton = HertzFrequencyResponse(0.013, 0.005, options);
-  ExpectTheSameTwoFolds(chord, newton, 1e-12, 1e-8);
+  ASSERT_NO_FATAL_FAILURE(ExpectTheSameTwoFolds(chord, newton, 1e-12, 1e-8));
   EXPECT_LT(chord.summary.factorisations, 0.6 * newton.summary.factorisations)
       << chord.BriefReport() << "\n" << newton.BriefReport();
 }
