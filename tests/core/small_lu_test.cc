@@ -63,6 +63,38 @@ TEST(SmallLu, ReusedAcrossSizesFactorsAsAFreshOne) {
   }
 }
 
+// The bordered entry point copies [a c; r^T] straight into the padded buffer: the same
+// factors as the assembled matrix's, to the bit, at every remainder modulo 4 of the bordered
+// size (the padding rows lie next to the border row), reused across sizes; and it solves the
+// bordered system to a backward error of a few n eps, as above. Sign without the logarithm
+// gives the same sign.
+TEST(SmallLu, BorderedEntryFactorsTheAssembledMatrix) {
+  std::srand(13);
+  SmallLu bordered;
+  for (int n : {1, 2, 3, 4, 7, 13, 16, 38, 39, 40, 5}) {
+    const Matrix a = Matrix::Random(n, n) + 0.5 * std::sqrt(n) * Matrix::Identity(n, n);
+    const Vector c = Vector::Random(n), r = Vector::Random(n + 1);
+    Matrix m(n + 1, n + 1);
+    m << a, c, r.transpose();
+    SmallLu assembled;
+    ASSERT_TRUE(assembled.compute(m)) << n;
+    ASSERT_TRUE(bordered.ComputeBordered(a, c, r)) << n;
+    EXPECT_EQ(bordered.rows(), n + 1);
+    const Vector b = Vector::Random(n + 1);
+    Vector x, y;
+    assembled.solve(b, &x);
+    bordered.solve(b, &y);
+    EXPECT_EQ((x - y).lpNorm<Eigen::Infinity>(), 0.0) << n;
+    const double scale = m.cwiseAbs().maxCoeff() * y.lpNorm<Eigen::Infinity>();
+    EXPECT_LE((m * y - b).lpNorm<Eigen::Infinity>(), 10.0 * (n + 1) * 2.2e-16 * scale) << n;
+    double log_a = 0.0, log_b = 0.0;
+    EXPECT_EQ(bordered.Sign(&log_b), assembled.Sign(&log_a)) << n;
+    EXPECT_EQ(log_a, log_b) << n;
+    EXPECT_EQ(bordered.Sign(nullptr), Eigen::PartialPivLU<Matrix>(m).determinant() > 0.0 ? 1 : -1)
+        << n;
+  }
+}
+
 // A zero leading entry needs the row swap; the swap count sets the determinant's sign.
 TEST(SmallLu, PivotsAndCountsSwaps) {
   Matrix a(3, 3);

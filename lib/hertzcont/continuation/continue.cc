@@ -58,6 +58,24 @@ struct BorderedSolver {
     sparse.compute(matrix);
     return sparse.info() == Eigen::Success;
   }
+  // [a column; row^T]: straight into the small LU's buffer where that path serves (and the
+  // sparse test does not apply), else assembled in *bordered first (sized here: the small
+  // path never needs it).
+  bool ComputeBordered(const Matrix& a, const Vector& column, const Vector& row,
+                       Matrix* bordered) {
+    const int size = static_cast<int>(a.rows()) + 1;
+    if (size <= kSmallLuMax && !(sparse_above > 0 && size > sparse_above)) {
+      use_sparse = false;
+      use_small = true;
+      return small.ComputeBordered(a, column, row);
+    }
+    const int n = size - 1;
+    if (bordered->rows() != size) bordered->resize(size, size);
+    bordered->topLeftCorner(n, n) = a;
+    bordered->topRightCorner(n, 1) = column;
+    bordered->row(n) = row.transpose();
+    return compute(*bordered);
+  }
   // Into *x (of the right size: the dense paths then allocate nothing).
   void solve(const Vector& rhs, Vector* x) const {
     if (use_small) {
@@ -68,11 +86,11 @@ struct BorderedSolver {
       *x = sparse.solve(rhs);
     }
   }
-  // Sign of the determinant (0 if singular) and log |det|.
+  // Sign of the determinant (0 if singular) and, unless log_abs is null, log |det|.
   int Sign(double* log_abs) const {
     if (use_small) return small.Sign(log_abs);
     if (use_sparse) {
-      *log_abs = sparse.logAbsDeterminant();
+      if (log_abs != nullptr) *log_abs = sparse.logAbsDeterminant();
       return static_cast<int>(sparse.signDeterminant());
     }
     const auto& lu = dense.matrixLU();
@@ -81,9 +99,9 @@ struct BorderedSolver {
     for (int i = 0; i < lu.rows(); ++i) {
       if (!(lu(i, i) != 0.0)) return 0;
       if (lu(i, i) < 0.0) sign = -sign;
-      log_sum += std::log(std::abs(lu(i, i)));
+      if (log_abs != nullptr) log_sum += std::log(std::abs(lu(i, i)));
     }
-    *log_abs = log_sum;
+    if (log_abs != nullptr) *log_abs = log_sum;
     return sign;
   }
 };
@@ -122,7 +140,6 @@ struct Workspace {
     rhs.resize(n + 1);
     unit.resize(n + 1);
     delta.resize(n + 1);
-    bordered.resize(n + 1, n + 1);
     if (n + 1 > BorderedSolver::kSmallLuMax) lu.dense = Eigen::PartialPivLU<Matrix>(n + 1);
     steps.resize(n + 1, 16);
     step_norms.resize(16);
@@ -168,22 +185,14 @@ bool Evaluate(const ContinuationProblem& problem, Workspace& ws, const Vector& y
          AllFinite(ws.residual) && AllFinite(ws.jacobian_lambda);
 }
 
-void FillBordered(Workspace& ws, const Vector& border) {
-  const int n = ws.n;
-  ws.bordered.topLeftCorner(n, n) = ws.jacobian;
-  ws.bordered.topRightCorner(n, 1) = ws.jacobian_lambda;
-  ws.bordered.row(n) = border.transpose();
-}
-
 // Evaluates residual and Jacobian at y (unless the workspace already holds them there:
 // `evaluated`) and factorises [F_u F_lambda; border^T] there.
 bool Factorise(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
                const Vector& border, bool evaluated = false) {
   ws.factored = false;
   if (!evaluated && !Evaluate(problem, ws, y)) return false;
-  FillBordered(ws, border);
   ++ws.factorisations;
-  if (!ws.lu.compute(ws.bordered)) return false;
+  if (!ws.lu.ComputeBordered(ws.jacobian, ws.jacobian_lambda, border, &ws.bordered)) return false;
   ws.factored = true;
   ws.border = border;
   ws.null_known = false;
@@ -445,7 +454,8 @@ double AngleBetween(const Vector& a, const Vector& b) {
 // overflow.)
 int Orientation(const Workspace& ws, const Vector& t, double* log_abs_det = nullptr) {
   double log_sum = 0.0;
-  const int sign = ws.lu.Sign(&log_sum);
+  // The logarithms only when asked for: at every point they had cost 1.5 % of a curve's time.
+  const int sign = ws.lu.Sign(log_abs_det != nullptr ? &log_sum : nullptr);
   if (sign == 0) return 0;
   const double along = ws.border.dot(t);
   // |det| with the border's component along t divided out: |t . w| itself.

@@ -29,15 +29,35 @@ T* AlignUp(T* p) {
 const double* SmallLu::Factors() const { return AlignUp(store_.data()); }
 double* SmallLu::Factors() { return AlignUp(store_.data()); }
 
-bool SmallLu::compute(const Matrix& a) {
-  n_ = static_cast<int>(a.rows());
+void SmallLu::Shape(int rows) {
+  n_ = rows;
   ld_ = (n_ + kLanes - 1) / kLanes * kLanes;
   store_.resize(static_cast<size_t>(ld_) * n_ + kLanes);  // with slack for the alignment
+}
+
+bool SmallLu::compute(const Matrix& a) {
+  Shape(static_cast<int>(a.rows()));
   double* m = Factors();
   for (int j = 0; j < n_; ++j) {
     double* column = m + static_cast<ptrdiff_t>(j) * ld_;
     std::memcpy(column, a.data() + static_cast<ptrdiff_t>(j) * n_, sizeof(double) * n_);
     std::fill(column + n_, column + ld_, 0.0);
+  }
+  return Factor();
+}
+
+// The copy from a straight into the padded columns: assembling the bordered matrix first had
+// copied every entry twice (2-3 % of the benchmark curve's instructions).
+bool SmallLu::ComputeBordered(const Matrix& a, const Vector& column, const Vector& row) {
+  const int inner = static_cast<int>(a.rows());
+  Shape(inner + 1);
+  double* m = Factors();
+  for (int j = 0; j <= inner; ++j) {
+    double* target = m + static_cast<ptrdiff_t>(j) * ld_;
+    const double* source = j < inner ? a.data() + static_cast<ptrdiff_t>(j) * inner : column.data();
+    for (int i = 0; i < inner; ++i) target[i] = source[i];
+    target[inner] = row[j];
+    for (int i = inner + 1; i < ld_; ++i) target[i] = 0.0;
   }
   return Factor();
 }
@@ -237,9 +257,9 @@ int SmallLu::Sign(double* log_abs) const {
     const double d = m[static_cast<ptrdiff_t>(i) * ld_ + i];
     if (!(d != 0.0)) return 0;
     if (d < 0.0) sign = -sign;
-    log_sum += std::log(std::abs(d));
+    if (log_abs != nullptr) log_sum += std::log(std::abs(d));
   }
-  *log_abs = log_sum;
+  if (log_abs != nullptr) *log_abs = log_sum;
   return sign;
 }
 

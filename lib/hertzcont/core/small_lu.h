@@ -14,14 +14,18 @@ class SmallLu {
   /// Factorises a (square) as P a = L U; false when a pivot is zero or not finite (the
   /// factors are then unusable).
   bool compute(const Matrix& a);
+  /// Factorises the bordered matrix [a column; row^T] (row with a.rows() + 1 entries) as
+  /// compute() would, without assembling it first.
+  bool ComputeBordered(const Matrix& a, const Vector& column, const Vector& row);
   /// x = a^-1 b, into *x (which may be b itself).
   void solve(const Vector& b, Vector* x) const;
-  /// The sign of det(a) (0 if singular) and log |det(a)|.
+  /// The sign of det(a) (0 if singular) and, unless log_abs is null, log |det(a)|.
   int Sign(double* log_abs) const;
   int rows() const { return n_; }
 
  private:
-  bool Factor();  // the factors in place of the copy of a
+  bool Factor();        // the factors in place of the copy of a
+  void Shape(int rows);  // n_, ld_ and the buffer for a matrix of that many rows
   // Column-major, leading dimension ld_, from the first 32-byte boundary in store_.
   const double* Factors() const;
   double* Factors();
