@@ -61,8 +61,7 @@ struct BorderedSolver {
   // [a column; row^T]: straight into the small LU's buffer where that path serves (and the
   // sparse test does not apply), else assembled in *bordered first (sized here: the small
   // path never needs it).
-  bool ComputeBordered(const Matrix& a, const Vector& column, const Vector& row,
-                       Matrix* bordered) {
+  bool ComputeBordered(const Matrix& a, const Vector& column, const Vector& row, Matrix* bordered) {
     const int size = static_cast<int>(a.rows()) + 1;
     if (size <= kSmallLuMax && !(sparse_above > 0 && size > sparse_above)) {
       use_sparse = false;

@@ -24,7 +24,7 @@ class SmallLu {
   int rows() const { return n_; }
 
  private:
-  bool Factor();        // the factors in place of the copy of a
+  bool Factor();         // the factors in place of the copy of a
   void Shape(int rows);  // n_, ld_ and the buffer for a matrix of that many rows
   // Column-major, leading dimension ld_, from the first 32-byte boundary in store_.
   const double* Factors() const;
