@@ -23,6 +23,16 @@ int SamplesFor(int harmonics, int per_harmonic) {
 // per extremum, at every point's monitor and summary).
 constexpr double kExtremumPhaseStep = 1e-9;
 
+// Where the parabola through three equally spaced samples (before, at, after the extreme
+// sample) is stationary, in spacings from the middle one: Newton then starts within about
+// spacing^3 of the extremum instead of within half a spacing, and needs one series
+// evaluation less. 0 when the middle sample is not the extreme of the three.
+double VertexOffset(double before, double at, double after) {
+  const double curvature = before - 2.0 * at + after;
+  const double offset = curvature != 0.0 ? 0.5 * (before - after) / curvature : 0.0;
+  return std::abs(offset) <= 0.5 ? offset : 0.0;
+}
+
 // Alias limits (lean_samples_per_harmonic), as fractions of truncation_tolerance.
 constexpr double kAliasKeep = 1e-1, kAliasSwitch = 1e-2;
 
@@ -576,11 +586,16 @@ double HarmonicBalance::SeriesValue(const Vector& u, int dof, double phi, int de
   return value;
 }
 
-double HarmonicBalance::Refine(const Vector& u, int dof, double phi, int direction) const {
-  // Newton on q' = 0 from the extreme sample, kept within one sample spacing of it.
+double HarmonicBalance::Refine(const Vector& u, int dof, int sample, int direction) const {
+  // Newton on q' = 0 from the extreme sample (the parabola's vertex through it and its
+  // neighbours), kept within one sample spacing of it.
+  const Work& w = *work_;
   const double spacing = 2.0 * std::numbers::pi / samples_;
-  const double start = phi;
-  const double sample_value = SeriesValue(u, dof, phi);
+  const double start = sample * spacing;
+  const double sample_value = w.q(dof, sample);
+  const double offset = VertexOffset(w.q(dof, (sample + samples_ - 1) % samples_), sample_value,
+                                     w.q(dof, (sample + 1) % samples_));
+  double phi = start + offset * spacing;
   const double* c = u.data() + dof * (2 * harmonics_ + 1);
   double jet[3];
   for (int iteration = 0; iteration < 20; ++iteration) {
@@ -590,7 +605,12 @@ double HarmonicBalance::Refine(const Vector& u, int dof, double phi, int directi
     const double step = d1 / d2;
     phi -= step;
     if (std::abs(phi - start) > 1.5 * spacing) return sample_value;
-    if (std::abs(step) < kExtremumPhaseStep) break;
+    if (std::abs(step) < kExtremumPhaseStep) {
+      // The value after the step from the jet before it (Taylor, to q''' step^3 / 6): one
+      // series evaluation less.
+      const double refined = jet[0] - 0.5 * d1 * step;
+      return direction > 0 ? std::max(refined, sample_value) : std::min(refined, sample_value);
+    }
   }
   const double refined = SeriesValue(u, dof, phi);
   return direction > 0 ? std::max(refined, sample_value) : std::min(refined, sample_value);
@@ -631,14 +651,13 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   OrbitSummary s;
   s.harmonics = harmonics_;
   s.samples = samples_;
-  const double spacing = 2.0 * std::numbers::pi / samples_;
   int j_min = 0, j_max = 0;
   for (int j = 1; j < samples_; ++j) {
     if (w.q(0, j) < w.q(0, j_min)) j_min = j;
     if (w.q(0, j) > w.q(0, j_max)) j_max = j;
   }
-  s.eta_min = Refine(u, 0, j_min * spacing, -1);
-  s.eta_max = Refine(u, 0, j_max * spacing, +1);
+  s.eta_min = Refine(u, 0, j_min, -1);
+  s.eta_max = Refine(u, 0, j_max, +1);
   s.amp_h1 = std::hypot(u[A(1)], u[B(1)]);
   double mean = 0.0;
   for (int j = 0; j < samples_; ++j) mean += w.f(0, j);
@@ -754,20 +773,27 @@ double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* con
         best = j;
       }
     }
-    // Newton on d gap / d phi = 0 along the series, from the least sample.
-    double phi = best * spacing;
+    // Newton on d gap / d phi = 0 along the series, from the parabola's vertex through the
+    // least sample and its neighbours; the value after a last step below kExtremumPhaseStep
+    // from the jet before it (as in Refine).
+    double phi = (best + VertexOffset(sample_gap((best + samples_ - 1) % samples_), best_gap,
+                                      sample_gap((best + 1) % samples_))) *
+                 spacing;
     double jet[3];
+    bool converged = false;
     for (int iteration = 0; iteration < 20; ++iteration) {
       gap_jet(phi, jet);
       if (jet[2] <= 0.0) break;
       const double step = jet[1] / jet[2];
       phi -= step;
-      if (std::abs(phi - best * spacing) > 1.5 * spacing ||
-          std::abs(step) < kExtremumPhaseStep) {
+      if (std::abs(phi - best * spacing) > 1.5 * spacing) break;
+      if (std::abs(step) < kExtremumPhaseStep) {
+        jet[0] -= 0.5 * jet[1] * step;
+        converged = true;
         break;
       }
     }
-    gap_jet(phi, jet);
+    if (!converged) gap_jet(phi, jet);
     const double located = std::min(jet[0], best_gap);
     if (located < min_gap) {
       min_gap = located;

@@ -174,7 +174,9 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   bool Sample(const Vector& u, double omega, bool with_jacobians, bool damping_apart = false) const;
   // Fills the q samples only.
   void SamplePositions(const Vector& u) const;
-  double Refine(const Vector& u, int dof, double phi, int direction) const;
+  // The extreme (direction > 0: greatest) of q_dof near the extreme sample `sample` of the
+  // positions sampled last.
+  double Refine(const Vector& u, int dof, int sample, int direction) const;
   // FloquetExponents without the cache.
   std::vector<std::complex<double>> HillExponents(const Vector& u, double lambda) const;
   // velocity_jacobian (with jacobian_u): T(df/dv) alone, without the derivative operator,
