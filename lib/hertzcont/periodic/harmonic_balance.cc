@@ -810,7 +810,11 @@ double HarmonicBalance::TruncationEstimate(const Vector& u, double* decay) const
   double estimate = 0.0, worst_decay = 0.0;
   for (int d = 0; d < n_; ++d) {
     const double* c = u.data() + d * m;
-    const auto amplitude = [&](int k) { return k >= 1 ? std::hypot(c[A(k)], c[B(k)]) : 0.0; };
+    // sqrt, not hypot (20 ns a call here against 3; 1 % of a curve's time): harmonics'
+    // amplitudes lie far from overflow.
+    const auto amplitude = [&](int k) {
+      return k >= 1 ? std::sqrt(c[A(k)] * c[A(k)] + c[B(k)] * c[B(k)]) : 0.0;
+    };
     // The largest of two neighbours: orbits with only odd (or even) harmonics stay honest.
     const double top = std::max(amplitude(h), amplitude(h - 1));
     const int mid_k = std::max(1, h / 2);
