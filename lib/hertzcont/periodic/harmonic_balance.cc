@@ -4,7 +4,9 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <span>
 
 #include "hertzcont/core/check.h"
 
@@ -22,6 +24,27 @@ int SamplesFor(int harmonics, int per_harmonic) {
 // the phase, exact to rounding (a stop at 1e-15 had cost one or two more series evaluations
 // per extremum, at every point's monitor and summary).
 constexpr double kExtremumPhaseStep = 1e-9;
+
+// Row `row` of an n x N (column-major) sample matrix from, or into, an FFT's contiguous
+// buffer of N samples. One degree of freedom's row is contiguous: a memcpy then (the strided
+// element loops had run scalar, 3 % of the benchmark curve's instructions).
+void RowFromSamples(std::span<const double> from, int row, Matrix* to) {
+  const Eigen::Index n = to->cols();
+  if (to->rows() == 1) {
+    std::memcpy(to->data(), from.data(), sizeof(double) * static_cast<size_t>(n));
+    return;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) (*to)(row, j) = from[static_cast<size_t>(j)];
+}
+
+void RowIntoSamples(const Matrix& from, int row, std::span<double> to) {
+  const Eigen::Index n = from.cols();
+  if (from.rows() == 1) {
+    std::memcpy(to.data(), from.data(), sizeof(double) * static_cast<size_t>(n));
+    return;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) to[static_cast<size_t>(j)] = from(row, j);
+}
 
 // Where the parabola through three equally spaced samples (before, at, after the extreme
 // sample) is stationary, in spacings from the middle one: Newton then starts within about
@@ -163,7 +186,7 @@ void HarmonicBalance::SamplePositions(const Vector& u) const {
       spectrum[static_cast<size_t>(k)] = std::complex<double>(0.5 * c[A(k)], -0.5 * c[B(k)]);
     }
     fft.Backward();
-    for (int j = 0; j < samples_; ++j) w.q(d, j) = real[static_cast<size_t>(j)];
+    RowFromSamples(real, d, &w.q);
   }
 }
 
@@ -207,7 +230,7 @@ bool HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians,
       }
       fft.Backward();
       Matrix& target = derivative == 0 ? w.q : w.dq_dphi;
-      for (int j = 0; j < samples_; ++j) target(d, j) = real[static_cast<size_t>(j)];
+      RowFromSamples(real, d, &target);
     }
   }
   w.v.noalias() = omega * w.dq_dphi;
@@ -321,7 +344,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
   if (residual != nullptr) {
     residual->resize(size);
     for (int d = 0; d < n_; ++d) {
-      for (int j = 0; j < samples_; ++j) real[static_cast<size_t>(j)] = w.f(d, j);
+      RowIntoSamples(w.f, d, real);
       double* r = residual->data() + d * m;
       project(r);
       r[0] -= load_.mean[d];
@@ -373,7 +396,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
     // in N, Hermitian), so the O(H^2) fill does no index arithmetic.
     const int span = 2 * harmonics_;
     const auto tabulate = [&](const Matrix& samples_of_s, int row, double* re, double* im) {
-      for (int j = 0; j < n_samples; ++j) real[static_cast<size_t>(j)] = samples_of_s(row, j);
+      RowIntoSamples(samples_of_s, row, real);
       fft.Forward();
       // 2H < N (at least 3 samples per harmonic), so index i needs no reduction mod N, and
       // -i is i's conjugate (no integer division per entry: it had been a tenth of a
@@ -860,7 +883,7 @@ double HarmonicBalance::AliasEstimate(const Vector& u, double omega, int harmoni
   if (source + 1 > samples_ / 2 - 1 && top <= low) return INFINITY;
   double estimate = 0.0;
   for (int d = 0; d < n_; ++d) {
-    for (int j = 0; j < samples_; ++j) real[static_cast<size_t>(j)] = w.f(d, j);
+    RowIntoSamples(w.f, d, real);
     fft.Forward();
     double value;
     if (source + 1 <= samples_ / 2 - 1) {
