@@ -203,9 +203,11 @@ bool HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians,
     // q' transform and the damping's samples are saved (a third of a residual's FFTs).
     SamplePositions(u);
     // One dof (closed_damping_): each gap, offset + g q, is least at q's least or largest
-    // sample (vectorised reductions; a loop with an early exit had cost a fifth of the
-    // residual it saved).
-    const double q_min = w.q.row(0).minCoeff(), q_max = w.q.row(0).maxCoeff();
+    // sample (vectorised reductions over the contiguous row, as a vector: Eigen reduces a
+    // row of a matrix element by element, 1.6 % of the benchmark curve's instructions; a loop
+    // with an early exit had cost a fifth of the residual it saved).
+    const Eigen::Map<const Vector> positions(w.q.data(), samples_);
+    const double q_min = positions.minCoeff(), q_max = positions.maxCoeff();
     bool closed = true;
     for (int i = 0; i < gap_offset_.size() && closed; ++i) {
       const double g = gap_gradient_(i, 0);
