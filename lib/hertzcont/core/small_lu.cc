@@ -43,7 +43,7 @@ bool SmallLu::compute(const Matrix& a) {
     std::memcpy(column, a.data() + static_cast<ptrdiff_t>(j) * n_, sizeof(double) * n_);
     std::fill(column + n_, column + ld_, 0.0);
   }
-  return Factor();
+  return Factor() && NoteSwaps();
 }
 
 // The copy from a straight into the padded columns: assembling the bordered matrix first had
@@ -55,11 +55,21 @@ bool SmallLu::ComputeBordered(const Matrix& a, const Vector& column, const Vecto
   for (int j = 0; j <= inner; ++j) {
     double* target = m + static_cast<ptrdiff_t>(j) * ld_;
     const double* source = j < inner ? a.data() + static_cast<ptrdiff_t>(j) * inner : column.data();
-    for (int i = 0; i < inner; ++i) target[i] = source[i];
+    std::memcpy(target, source, sizeof(double) * static_cast<size_t>(inner));
     target[inner] = row[j];
     for (int i = inner + 1; i < ld_; ++i) target[i] = 0.0;
   }
-  return Factor();
+  return Factor() && NoteSwaps();
+}
+
+// Most steps of harmonic balance's (diagonally heavy) bordered matrices keep their row: 2 or 3
+// swaps in 40 on the benchmark curve. solve() applies only those.
+bool SmallLu::NoteSwaps() {
+  swapped_.clear();  // keeps its capacity: no allocation once sized
+  for (int k = 0; k < n_; ++k) {
+    if (pivot_[static_cast<size_t>(k)] != k) swapped_.push_back(k);
+  }
+  return true;
 }
 
 // Right-looking elimination, two pivots per pass: columns k and k + 1 are factored first, then
@@ -178,7 +188,7 @@ __attribute__((target_clones("avx2", "default"))) void SmallLu::solve(const Vect
   const int n = rows(), ld = ld_;
   if (x != &b) *x = b;  // sized once: no allocation after the first solve
   double* __restrict y = x->data();
-  for (int k = 0; k < n; ++k) std::swap(y[k], y[pivot_[static_cast<size_t>(k)]]);
+  for (const int k : swapped_) std::swap(y[k], y[pivot_[static_cast<size_t>(k)]]);
   const double* __restrict m = Factors();
   const double* __restrict inverse_diagonal = inverse_diagonal_.data();
   const auto column = [&](int j) { return m + static_cast<ptrdiff_t>(j) * ld; };

@@ -26,6 +26,7 @@ class SmallLu {
  private:
   bool Factor();         // the factors in place of the copy of a
   void Shape(int rows);  // n_, ld_ and the buffer for a matrix of that many rows
+  bool NoteSwaps();      // swapped_ from pivot_ (true)
   // Column-major, leading dimension ld_, from the first 32-byte boundary in store_.
   const double* Factors() const;
   double* Factors();
@@ -36,7 +37,8 @@ class SmallLu {
   // The factors (L below the diagonal, unit diagonal implied; U on and above), after an offset
   // to a 32-byte boundary.
   std::vector<double> store_;
-  std::vector<int> pivot_;  // row k was swapped with row pivot_[k] at step k
+  std::vector<int> pivot_;    // row k was swapped with row pivot_[k] at step k
+  std::vector<int> swapped_;  // the steps k with pivot_[k] != k, in order
   std::vector<double> inverse_diagonal_;  // 1 / U(k, k)
   int swaps_ = 0;
 };
