@@ -418,7 +418,15 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
       for (int l = 0; l < n_; ++l) {
         const int row = d * n_ + l;
         tabulate(w.df_dq, row, w.re.data(), w.im.data());
-        tabulate(w.df_dv, row, w.vre.data(), w.vim.data());
+        if (damping_apart) {
+          // Closed contact with the damping taken apart (Sample): df/dv is the constant C,
+          // whose spectrum is C at index 0 alone. Its transform saved (2 % of a curve).
+          std::fill(w.vre.begin(), w.vre.end(), 0.0);
+          std::fill(w.vim.begin(), w.vim.end(), 0.0);
+          w.vre[static_cast<size_t>(span)] = w.damping(d, l);
+        } else {
+          tabulate(w.df_dv, row, w.vre.data(), w.vim.data());
+        }
         const double* sr = w.re.data() + span;  // sr[i] = Re S_i, i in [-2H, 2H]; S = df/dq
         const double* si = w.im.data() + span;
         const double* vr = w.vre.data() + span;  // the same for V = df/dv
