@@ -17,7 +17,8 @@ class SmallLu {
   /// Factorises the bordered matrix [a column; row^T] (row with a.rows() + 1 entries) as
   /// compute() would, without assembling it first.
   bool ComputeBordered(const Matrix& a, const Vector& column, const Vector& row);
-  /// x = a^-1 b, into *x (which may be b itself).
+  /// x = a^-1 b, into *x (which may be b itself). It works in the object's scratch: one
+  /// solve at a time per object.
   void solve(const Vector& b, Vector* x) const;
   /// The sign of det(a) (0 if singular) and, unless log_abs is null, log |det(a)|.
   int Sign(double* log_abs) const;
@@ -40,6 +41,7 @@ class SmallLu {
   std::vector<int> pivot_;    // row k was swapped with row pivot_[k] at step k
   std::vector<int> swapped_;  // the steps k with pivot_[k] != k, in order
   std::vector<double> inverse_diagonal_;  // 1 / U(k, k)
+  mutable std::vector<double> scratch_;   // solve()'s padded right-hand side, aligned
   int swaps_ = 0;
 };
 
