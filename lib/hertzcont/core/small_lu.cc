@@ -34,6 +34,7 @@ void SmallLu::Shape(int rows) {
   ld_ = (n_ + kLanes - 1) / kLanes * kLanes;
   store_.resize(static_cast<size_t>(ld_) * n_ + kLanes);  // with slack for the alignment
   scratch_.resize(static_cast<size_t>(ld_) + kLanes);
+  swapped_.reserve(static_cast<size_t>(n_));
 }
 
 bool SmallLu::compute(const Matrix& a) {
@@ -44,7 +45,7 @@ bool SmallLu::compute(const Matrix& a) {
     std::memcpy(column, a.data() + static_cast<ptrdiff_t>(j) * n_, sizeof(double) * n_);
     std::fill(column + n_, column + ld_, 0.0);
   }
-  return Factor() && NoteSwaps();
+  return Factor();
 }
 
 // The copy from a straight into the padded columns: assembling the bordered matrix first had
@@ -60,17 +61,7 @@ bool SmallLu::ComputeBordered(const Matrix& a, const Vector& column, const Vecto
     target[inner] = row[j];
     for (int i = inner + 1; i < ld_; ++i) target[i] = 0.0;
   }
-  return Factor() && NoteSwaps();
-}
-
-// Most steps of harmonic balance's (diagonally heavy) bordered matrices keep their row: 2 or 3
-// swaps in 40 on the benchmark curve. solve() applies only those.
-bool SmallLu::NoteSwaps() {
-  swapped_.clear();  // keeps its capacity: no allocation once sized
-  for (int k = 0; k < n_; ++k) {
-    if (pivot_[static_cast<size_t>(k)] != k) swapped_.push_back(k);
-  }
-  return true;
+  return Factor();
 }
 
 // Right-looking elimination, two pivots per pass: columns k and k + 1 are factored first, then
@@ -87,7 +78,7 @@ __attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
   const int n = n_, ld = ld_;
   pivot_.resize(static_cast<size_t>(n));
   inverse_diagonal_.resize(static_cast<size_t>(n));
-  swaps_ = 0;
+  swapped_.clear();  // keeps its capacity (Shape): no allocation
   double* m = Factors();
   const auto column = [&](int j) {
     return static_cast<double*>(__builtin_assume_aligned(m + static_cast<ptrdiff_t>(j) * ld, 32));
@@ -109,7 +100,7 @@ __attribute__((target_clones("avx2", "default"))) bool SmallLu::Factor() {
     pivot_[static_cast<size_t>(k)] = p;
     if (!(largest > 0.0) || !std::isfinite(largest)) return false;
     if (p != k) {
-      ++swaps_;
+      swapped_.push_back(k);
       for (ptrdiff_t offset = 0; offset < static_cast<ptrdiff_t>(ld) * n; offset += ld) {
         std::swap(m[k + offset], m[p + offset]);
       }
@@ -267,7 +258,7 @@ __attribute__((target_clones("avx2", "default"))) void SmallLu::solve(const Vect
 int SmallLu::Sign(double* log_abs) const {
   const int n = rows();
   const double* m = Factors();
-  int sign = swaps_ % 2 == 0 ? 1 : -1;
+  int sign = swapped_.size() % 2 == 0 ? 1 : -1;
   double log_sum = 0.0;
   for (int i = 0; i < n; ++i) {
     const double d = m[static_cast<ptrdiff_t>(i) * ld_ + i];

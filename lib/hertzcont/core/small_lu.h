@@ -27,7 +27,6 @@ class SmallLu {
  private:
   bool Factor();         // the factors in place of the copy of a
   void Shape(int rows);  // n_, ld_ and the buffer for a matrix of that many rows
-  bool NoteSwaps();      // swapped_ from pivot_ (true)
   // Column-major, leading dimension ld_, from the first 32-byte boundary in store_.
   const double* Factors() const;
   double* Factors();
@@ -39,10 +38,12 @@ class SmallLu {
   // to a 32-byte boundary.
   std::vector<double> store_;
   std::vector<int> pivot_;    // row k was swapped with row pivot_[k] at step k
-  std::vector<int> swapped_;  // the steps k with pivot_[k] != k, in order
+  // The steps k with pivot_[k] != k, in order: most steps of harmonic balance's diagonally
+  // heavy bordered matrices keep their row (2 or 3 swaps in 40), and solve() applies only
+  // these.
+  std::vector<int> swapped_;
   std::vector<double> inverse_diagonal_;  // 1 / U(k, k)
   mutable std::vector<double> scratch_;   // solve()'s padded right-hand side, aligned
-  int swaps_ = 0;
 };
 
 }  // namespace hertzcont
