@@ -355,6 +355,23 @@ bool NullVectorOfFactorisation(Workspace& ws, Vector* t) {
   return true;
 }
 
+// y = [A c] x (A n x n column-major, c of n, x of n + 1), column by column in whole AVX2
+// vectors where the machine has them: Eigen's product is built for SSE2 here (the library
+// is not compiled for one machine), and the tangent refinement's products had been 3 % of
+// the benchmark curve's instructions.
+__attribute__((target_clones("avx2", "default"))) void BorderedProduct(const Matrix& a,
+                                                                       const Vector& c,
+                                                                       const double* x,
+                                                                       double* __restrict y) {
+  const Eigen::Index n = a.rows();
+  for (Eigen::Index i = 0; i < n; ++i) y[i] = c[i] * x[n];
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double* __restrict column = a.data() + j * n;
+    const double xj = x[j];
+    for (Eigen::Index i = 0; i < n; ++i) y[i] += xj * column[i];
+  }
+}
+
 // The null vector of [F_u F_lambda] at y from the held factorisation, made at a nearby iterate
 // y': its null vector refined with the Jacobian at y (evaluated, not factorised). The
 // refinement t -= B'^-1 [A(y) t; 0] keeps border . t and contracts by about
@@ -376,8 +393,7 @@ bool RefinedNullVector(const ContinuationProblem& problem, Workspace& ws, const 
   const int n = ws.n;
   double previous = INFINITY;
   for (int k = 0; k < 10; ++k) {
-    ws.rhs.head(n).noalias() = ws.jacobian * t->head(n);
-    ws.rhs.head(n) += (*t)[n] * ws.jacobian_lambda;
+    BorderedProduct(ws.jacobian, ws.jacobian_lambda, t->data(), ws.rhs.data());
     ws.rhs[n] = 0.0;
     ws.lu.solve(ws.rhs, &ws.delta);
     const double step = ws.delta.lpNorm<Eigen::Infinity>();
