@@ -355,10 +355,15 @@ class FrfCommand final : public ResponseCommandBase {
   static void PrintEvents(const FrequencyResponse& r, const RigScales& scales) {
     if (r.folds.empty()) std::cout << "no folds: a single steady state at every frequency\n";
     for (const ResponseEvent& f : r.folds) {
-      std::cout << "fold (jump " << f.jump << "): omega = " << Num(f.omega, 12) << " ("
-                << Num(scales.FrequencyHz(f.omega), 10) << " Hz), eta_min = " << Num(f.orbit.eta_min, 9)
-                << ", eta_max = " << Num(f.orbit.eta_max, 9) << ", ft_rms = " << Num(f.orbit.ft_rms, 9)
-                << " (" << Num(scales.Load(f.orbit.ft_rms), 6) << " N)\n";
+      // An unlocated fold is the corrected point nearest it: no twelve digits for that.
+      const int digits = f.located ? 12 : 8;
+      std::cout << "fold (jump " << f.jump << "): omega = " << Num(f.omega, digits) << " ("
+                << Num(scales.FrequencyHz(f.omega), digits - 2)
+                << " Hz), eta_min = " << Num(f.orbit.eta_min, 9)
+                << ", eta_max = " << Num(f.orbit.eta_max, 9)
+                << ", ft_rms = " << Num(f.orbit.ft_rms, 9) << " ("
+                << Num(scales.Load(f.orbit.ft_rms), 6) << " N)"
+                << (f.located ? "" : " (not located to tolerance)") << "\n";
     }
     for (const ResponseEvent& e : r.events) {
       if (e.type != "period-doubling" && e.type != "branch-point" && e.type != "neimark-sacker") {

@@ -189,6 +189,46 @@ TEST(Continue, AnEventThatAsksForManyRefinementsIsStillReported) {
   EXPECT_EQ(problem.level(), RefiningLine::kLevels);
 }
 
+// u = lambda with two test functions: one that jumps at lambda = 0.3 (no root there, as the
+// fold test of harmonic balance's two-sheeted branch at the paper's rig's jump-down fold) and
+// one with a steep genuine root at lambda = 0.7 (slope 1000, 30 times its segment's mean).
+class LineWithAJump final : public ContinuationProblem {
+ public:
+  int num_unknowns() const override { return 1; }
+  bool Evaluate(const Vector& u, double lambda, Vector* f, Matrix* ju, Vector* jl) const override {
+    if (f != nullptr) *f = Vector::Constant(1, u[0] - lambda);
+    if (ju != nullptr) *ju = Matrix::Constant(1, 1, 1.0);
+    if (jl != nullptr) *jl = Vector::Constant(1, -1.0);
+    return true;
+  }
+  int num_monitors() const override { return 2; }
+  void Monitors(const Vector& u, double, Vector* values) const override {
+    values->resize(2);
+    (*values)[0] = u[0] < 0.3 ? -0.5 : 0.5;
+    (*values)[1] = std::atan((u[0] - 0.7) / 1e-3);
+  }
+};
+
+TEST(Continue, ATestFunctionThatJumpsIsNotLocatedWhereASteepRootIs) {
+  // The bisection closes in on the jump to a bracket of 1e-9 and more, where a root's values
+  // would be of the order of its slope times the bracket: values of +-0.5 there are no root.
+  LineWithAJump problem;
+  ContinuationOptions options;
+  options.lambda_min = 0.0;
+  options.lambda_max = 1.0;
+  options.max_step = 0.1;
+  const Branch branch = Continue(problem, Vector::Zero(1), 0.0, options);
+  ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
+      << branch.summary.BriefReport();
+  ASSERT_EQ(branch.events.size(), 2u);
+  EXPECT_EQ(branch.events[0].monitor, 0);
+  EXPECT_FALSE(branch.events[0].located);
+  EXPECT_EQ(branch.events[1].monitor, 1);
+  EXPECT_TRUE(branch.events[1].located);
+  // The event tolerance is on the arclength, here lambda * sqrt(2).
+  EXPECT_NEAR(branch.events[1].point.lambda, 0.7, 1e-9);
+}
+
 TEST(Continue, AFoldJustBeforeTheBoundIsNotLandedOver) {
   // A predictor beyond the window's bound is first corrected on the bound itself. With the
   // cubic's upper fold (lambda_f = 2 / (3 sqrt 3)) just inside the bound the upper branch

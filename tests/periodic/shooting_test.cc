@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 #include "hertzcont/continuation/continue.h"
 #include "hertzcont/fourier/harmonic_analyzer.h"
@@ -346,6 +348,25 @@ TEST(Shooting, LocatesTheGrazingPointsOfAnImpactingCurve) {
     });
     EXPECT_NEAR(nearest->omega, s.grazing[g].omega, 1e-6);
   }
+  // The jump-down fold's orbit loses contact. Shooting locates it; harmonic balance's branch
+  // there is cut twice by the hyperplanes that locate it (its fold test jumps between
+  // +-1e-4), so it is reported unlocated, at a corrected point near it: within harmonic
+  // balance's distance from the exact fold at H <= 128 (docs/validation.md: 1e-4 to 4e-4).
+  ASSERT_EQ(s.folds.size(), 2u);
+  ASSERT_EQ(hb.folds.size(), 2u);
+  const auto fold = [](const FrequencyResponse& r, const std::string& jump) {
+    const auto f = std::find_if(r.folds.begin(), r.folds.end(),
+                                [&](const auto& e) { return e.jump == jump; });
+    if (f == r.folds.end()) throw std::runtime_error("no jump-" + jump + " fold");
+    return *f;
+  };
+  EXPECT_TRUE(fold(s, "down").located);
+  EXPECT_FALSE(fold(hb, "down").located);
+  EXPECT_NEAR(fold(hb, "down").omega, fold(s, "down").omega, 4e-4);
+  // The jump up, in contact: smooth, located by both, the same to 1e-12 (docs/validation.md).
+  EXPECT_TRUE(fold(s, "up").located);
+  EXPECT_TRUE(fold(hb, "up").located);
+  EXPECT_NEAR(fold(hb, "up").omega, fold(s, "up").omega, 1e-9);
 }
 
 TEST(Shooting, TracesAStronglyImpactingResonanceDownToItsJumpDownFold) {

@@ -581,11 +581,25 @@ struct Segment {
 // the two latest estimates, the root is returned there without evaluating g (*extrapolated):
 // the caller then extrapolates what it needs from the latest estimate.
 // A first estimate inside the bracket (else NaN) replaces the first secant step.
+// A bracket that shrinks onto a jump of g is no root: the search fails there (g's values at
+// both ends of the last bracket far above what its mean slope over the segment allows).
 template <typename G, typename X>
 bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance, double* root,
               double* bracket, double value_tolerance, X&& may_extrapolate, bool* extrapolated,
               double first_estimate = NAN) {
   *extrapolated = false;
+  // Harmonic balance's branch at the paper's rig's jump-down fold (contact loss, H = 123) is
+  // cut twice by the same hyperplanes: its correctors land on either sheet, and the tangent's
+  // lambda component jumped between +1.2e-4 and -1.0e-4 across a final bracket of 4.5e-10,
+  // 2.5e6 times the segment's mean slope (0.095) times the bracket at the nearer end. At a
+  // root the estimates close in from one side at least, and that end's value was at most 5e-4
+  // times the same on the rig's and the benchmark curves and in the tests.
+  constexpr double kSteepest = 1e4;
+  const double slope = std::abs(gb - ga) / (b - a);
+  double fa = ga, fb = gb;  // g at the bracket's ends (ga, gb are Illinois' scaled values)
+  const auto jumps = [&] {
+    return std::min(std::abs(fa), std::abs(fb)) > kSteepest * slope * (b - a);
+  };
   int side = 0;
   double previous = INFINITY;
   double s_older = a, g_older = ga, s_last = b, g_last = gb;  // the last two estimates
@@ -610,21 +624,25 @@ bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance,
     // g's own noise (the corrector's tolerance) can stall the estimates while the far end of
     // the bracket stays put: estimates that no longer move (far below the tolerance, since a
     // slowly converging sequence also takes small steps) are as good as it gets.
-    if (std::abs(gs) <= value_tolerance || b - a < tolerance ||
-        std::abs(s - previous) < 1e-3 * tolerance) {
+    if (std::abs(gs) <= value_tolerance) {
       *root = s;
       *bracket = b - a;
       return true;
     }
+    if (b - a < tolerance || std::abs(s - previous) < 1e-3 * tolerance) {
+      *root = s;
+      *bracket = b - a;
+      return !jumps();
+    }
     previous = s;
     if ((gs < 0.0) == (ga < 0.0)) {
       a = s;
-      ga = gs;
+      ga = fa = gs;
       if (side == -1) gb *= 0.5;
       side = -1;
     } else {
       b = s;
-      gb = gs;
+      gb = fb = gs;
       if (side == +1) ga *= 0.5;
       side = +1;
     }
@@ -635,16 +653,16 @@ bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance,
       if (!g(mid, &gm)) return false;
       if ((gm < 0.0) == (ga < 0.0)) {
         a = mid;
-        ga = gm;
+        ga = fa = gm;
       } else {
         b = mid;
-        gb = gm;
+        gb = fb = gm;
       }
     }
   }
   *root = (a * gb - b * ga) / (gb - ga);
   *bracket = b - a;
-  return b - a < tolerance;
+  return b - a < tolerance && !jumps();
 }
 
 EventType TypeOf(MonitorKind kind) {
