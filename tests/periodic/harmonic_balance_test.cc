@@ -129,36 +129,40 @@ std::vector<double> HertzForceHarmonics(const HarmonicBalance& hb, const Vector&
 }
 
 TEST(HarmonicBalance, AliasEstimateReadsAndExtrapolatesTheForceHarmonicItNames) {
-  // The benchmark curve's jump-down fold, its hardest orbit (H = 19, the most of the curve).
+  // The benchmark curve's jump-down fold, its hardest orbit, at H = 19 (the most of the
+  // curve; its path has found that fold at 19 and at 20). The estimate and the quadrature
+  // below read the same series, so the fold's state is taken at 19 harmonics (truncated,
+  // when found at more) rather than solved again: at a fold Newton at fixed omega is singular.
   FrequencyResponseOptions options;
   options.stability = false;
   const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
   ASSERT_EQ(r.folds.size(), 2u);
   const ResponseEvent& fold = r.folds[0];
+  ASSERT_GE(fold.state.size(), 39);
   const HertzContact model(0.005);
   HarmonicBalance hb(model, HertzContact::Load(0.013, 0.0));
-  const int h = (static_cast<int>(fold.state.size()) - 1) / 2;
-  ASSERT_EQ(h, 19);
+  const int h = 19;
   hb.SetHarmonics(h);
   ASSERT_EQ(hb.num_samples(), 128);
+  const Vector state = hb.Remap(fold.state);
   // With 64 samples the nearest alias is harmonic 64 - 19 = 45; the estimate takes the
   // largest of 44-46 (pairs of neighbours).
-  const std::vector<double> exact = HertzForceHarmonics(hb, fold.state, 46);
+  const std::vector<double> exact = HertzForceHarmonics(hb, state, 46);
   const double nearest = std::max({exact[44], exact[45], exact[46]});
   // Read at 128 samples, where harmonic 45 is aliased only by harmonic 83. 1e-4: the FFT's
   // rounding, about 1e-16 of the force's mean (1), is 3e-6 of these harmonics (~3e-11).
-  const double read = hb.AliasEstimate(fold.state, fold.omega, h, 64);
+  const double read = hb.AliasEstimate(state, fold.omega, h, 64);
   EXPECT_NEAR(read / nearest, 1.0, 1e-4) << read << " against " << nearest;
   // Extrapolated at 64 samples from harmonics 21 and 29 (measured 8 % high). The harmonics'
   // decay ratio drifts from 0.62 at k = 15 to 0.71 at 45: a geometric extrapolation from the
   // same two harmonics had been 2.9x low.
   hb.SetHarmonics(h, 64);
-  const double extrapolated = hb.AliasEstimate(fold.state, fold.omega, h, 64);
+  const double extrapolated = hb.AliasEstimate(state, fold.omega, h, 64);
   EXPECT_NEAR(extrapolated / exact[45], 1.0, 0.25) << extrapolated << " against " << exact[45];
   // Below a tenth of the truncation tolerance (1e-9): the curve keeps 64 samples here.
   EXPECT_LT(extrapolated, 1e-10);
   // Fewer than three samples per harmonic, or an orbit of another size, are refused.
-  EXPECT_THROW(hb.AliasEstimate(fold.state, fold.omega, h, 3 * h - 1), std::invalid_argument);
+  EXPECT_THROW(hb.AliasEstimate(state, fold.omega, h, 3 * h - 1), std::invalid_argument);
   EXPECT_THROW(hb.AliasEstimate(Vector::Zero(5), fold.omega, h, 64), std::invalid_argument);
   EXPECT_THROW(hb.SetHarmonics(h, 3 * h - 1), std::invalid_argument);
 }

@@ -1055,6 +1055,16 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
 
   double h = LambdaLimitedStep(options, t, options.initial_step);
   Vector y_new, t_new, predictor;
+  // dt/ds over the last step (empty when unknown: at the start, after a change of size or a
+  // retreat). Where residuals are exact to rounding (harmonic balance) the predictor is the
+  // branch's second-order expansion y + h t + h^2/2 dt/ds: the tangent line alone leaves the
+  // corrector the curvature's h^2/2 to remove. On the benchmark curve the first residuals
+  // fell fourfold where the branch bends smoothly (225 -> 210 evaluations, -2.8 % of the
+  // instructions); `jumps` took up to 25 % fewer evaluations in 18 cases, with the same
+  // folds. Shooting keeps the tangent line: its tangents carry the integrator's noise, which
+  // the difference quotient amplifies; with it, its noisy folds and sigma_star moved by
+  // 1.4e-8 and 1.3e-8 and a deeply bouncing curve stalled at omega = 0.233.
+  Vector bend;
   // The stall guard's window: per accepted point, its step and the rejections before it.
   std::deque<std::pair<double, int>> recent;
   int rejected_since_point = 0;
@@ -1063,6 +1073,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       return finish(ContinuationTermination::kMaxPoints, "");
     }
     predictor = y + h * t;  // into the loop's buffer (sized once per discretisation)
+    if (bend.size() == y.size() && problem.CheapResidual()) predictor += (0.5 * h * h) * bend;
     int orientation_new = 0;
     double angle = 0.0, h_used = h;
     // A step that failed its checks: tried again from the last point, half as long.
@@ -1213,6 +1224,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       branch.points.back() = last;
       y = Stack(last.u, last.lambda);
       t = last.tangent;
+      bend.resize(0);
       h = std::max(0.5 * h, options.min_step);
       ++summary.rejected_steps;
       return true;
@@ -1291,6 +1303,11 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     y_new = Stack(point.u, point.lambda);
     t_new = point.tangent;
     branch.points.push_back(std::move(point));
+    if (t_new.size() == t.size() && h_used > 0.0) {
+      bend = (t_new - t) / h_used;
+    } else {
+      bend.resize(0);
+    }
     y = y_new;
     t = t_new;
     if (observer != nullptr &&
