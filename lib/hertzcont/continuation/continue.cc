@@ -646,6 +646,13 @@ bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance,
       if (side == +1) ga *= 0.5;
       side = +1;
     }
+    // A continuous g's nearer end is never that steep, at any stage: the rest of the search
+    // would only close in on the jump (the rig's took some 18 more correctors at 247 unknowns).
+    if (jumps()) {
+      *root = s;
+      *bracket = b - a;
+      return false;
+    }
     // The bracket must shrink even when one end stays put: fall back to bisection then.
     if (iteration % 8 == 7) {
       const double mid = 0.5 * (a + b);
