@@ -26,8 +26,10 @@ class ContinuationProblem {
                         Vector* jacobian_lambda) const = 0;
 
   /// True when the residual alone costs far less than with its Jacobian (harmonic balance: an
-  /// FFT pair against an O(n^3) factorisation): the corrector then takes chord steps with a
-  /// factorisation it holds (ContinuationOptions::chord_contraction).
+  /// FFT pair against an O(n^3) factorisation) and is exact to rounding: the corrector then
+  /// takes chord steps with a factorisation it holds (ContinuationOptions::chord_contraction),
+  /// and the predictor adds the branch's curvature from the last two tangents. A residual
+  /// that carries an integrator's noise (shooting) says false.
   virtual bool CheapResidual() const { return false; }
 
   /// Scalar test functions located by the driver where they change sign (e.g. eta_min + 3/2).

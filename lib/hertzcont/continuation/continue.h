@@ -1,6 +1,8 @@
 #pragma once
-/// Pseudo-arclength continuation of F(u, lambda) = 0: tangent predictor, Newton corrector on
-/// the bordered system, adaptive step, fold and monitor events located by bisection.
+/// Pseudo-arclength continuation of F(u, lambda) = 0: tangent predictor (with the branch's
+/// curvature where residuals are exact to rounding, ContinuationProblem::CheapResidual),
+/// Newton corrector on the bordered system, adaptive step, fold and monitor events located by
+/// a bracketing root search (a bracket closing on a jump of the test function is no root).
 #include "hertzcont/continuation/branch.h"
 #include "hertzcont/continuation/continuation_options.h"
 
