@@ -90,7 +90,7 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   for (const FrequencyResponse* branch : options.period_doubled) split(*branch, stable2, unstable2);
   for (const ResponseEvent& f : r.folds) {
     folds << Full(f.omega) << " " << Full(Quantity(f.orbit, options.quantity)) << " \"jump "
-          << f.jump << "\"\n";
+          << f.jump << (f.located ? "" : " (not located)") << "\"\n";
   }
   for (const ResponseEvent& g : r.grazing) {
     grazing << Full(g.omega) << " " << Full(Quantity(g.orbit, options.quantity)) << "\n";
