@@ -1072,6 +1072,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
   // the difference quotient amplifies; with it, its noisy folds and sigma_star moved by
   // 1.4e-8 and 1.3e-8 and a deeply bouncing curve stalled at omega = 0.233.
   Vector bend;
+  const bool curved_predictor = problem.CheapResidual();
   // The stall guard's window: per accepted point, its step and the rejections before it.
   std::deque<std::pair<double, int>> recent;
   int rejected_since_point = 0;
@@ -1080,7 +1081,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       return finish(ContinuationTermination::kMaxPoints, "");
     }
     predictor = y + h * t;  // into the loop's buffer (sized once per discretisation)
-    if (bend.size() == y.size() && problem.CheapResidual()) predictor += (0.5 * h * h) * bend;
+    if (bend.size() == y.size()) predictor += (0.5 * h * h) * bend;
     int orientation_new = 0;
     double angle = 0.0, h_used = h;
     // A step that failed its checks: tried again from the last point, half as long.
@@ -1310,7 +1311,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     y_new = Stack(point.u, point.lambda);
     t_new = point.tangent;
     branch.points.push_back(std::move(point));
-    if (t_new.size() == t.size() && h_used > 0.0) {
+    if (curved_predictor && t_new.size() == t.size() && h_used > 0.0) {
       bend = (t_new - t) / h_used;
     } else {
       bend.resize(0);
