@@ -38,6 +38,10 @@ nlohmann::json EventJson(const ResponseEvent& e, const RigScales& rig) {
   j["located"] = e.located;
   j["bracket"] = e.bracket;
   if (!e.jump.empty()) j["jump"] = e.jump;
+  if (!e.refined_by.empty()) {
+    j["refined_by"] = e.refined_by;
+    j["unrefined_omega"] = e.unrefined_omega;
+  }
   if (!e.contact_loss.empty()) j["contact_loss"] = e.contact_loss;
   if (!e.multipliers.empty()) j["multipliers"] = MultipliersJson(e.multipliers);
   return j;
@@ -72,7 +76,9 @@ std::string ContactLossWarning(const FrequencyResponse& r, bool shooting,
   if (!events_only) {
     for (const auto& p : r.points) consider(p.orbit);
   }
-  for (const auto& f : r.folds) consider(f.orbit);
+  for (const auto& f : r.folds) {
+    if (f.refined_by.empty()) consider(f.orbit);  // a refined fold is shooting's, exact
+  }
   if (count == 0) return "";
   return "contact loss on " + std::to_string(count) + (count == 1 ? " orbit" : " orbits") +
          ": harmonic balance of the impacting contact converges slowly in H (largest "
@@ -93,6 +99,9 @@ class ResponseCommandBase : public Command {
     sub->add_option("--harmonics", harmonics_, "harmonics at the start (adapted along the branch)")
         ->capture_default_str();
     sub->add_flag("--fixed-harmonics", fixed_harmonics_, "keep H fixed (no adaptation)");
+    sub->add_flag("--no-refine", no_refine_,
+                  "keep harmonic balance's folds where the orbit loses contact (default: located "
+                  "again by shooting, exact there)");
     sub->add_option("--max-harmonics", max_harmonics_, "upper bound of the adapted H")
         ->capture_default_str();
     sub->add_option("--tolerance", tolerance_, "truncation tolerance of the adapted H")
@@ -128,6 +137,7 @@ class ResponseCommandBase : public Command {
     o.harmonic_balance.truncation_tolerance = tolerance_;
     o.continuation.max_points = max_points_;
     o.shooting_segments = segments_;
+    o.refine_folds_by_shooting = !no_refine_ && method_ == "hb";
     return o;
   }
 
@@ -163,6 +173,7 @@ class ResponseCommandBase : public Command {
   std::string method_{"hb"};
   int harmonics_{12};
   bool fixed_harmonics_{false};
+  bool no_refine_{false};
   int max_harmonics_{128};
   double tolerance_{1e-9};
   int max_points_{5000};
@@ -363,7 +374,12 @@ class FrfCommand final : public ResponseCommandBase {
                 << ", eta_max = " << Num(f.orbit.eta_max, 9)
                 << ", ft_rms = " << Num(f.orbit.ft_rms, 9) << " ("
                 << Num(scales.Load(f.orbit.ft_rms), 6) << " N)"
-                << (f.located ? "" : " (not located to tolerance)") << "\n";
+                << (f.located ? "" : " (not located to tolerance)");
+      if (!f.refined_by.empty()) {
+        std::cout << " (located by " << f.refined_by
+                  << "; harmonic balance: " << Num(f.unrefined_omega, 8) << ")";
+      }
+      std::cout << "\n";
     }
     for (const ResponseEvent& e : r.events) {
       if (e.type != "period-doubling" && e.type != "branch-point" && e.type != "neimark-sacker") {

@@ -410,6 +410,45 @@ TEST(Cli, JumpsByShootingAgreeWithHarmonicBalance) {
   }
 }
 
+TEST(Cli, JumpsLocatesTheRigsJumpDownFoldByShootingWhereTheContactIsLost) {
+  // The paper's rig (the default): its jump-down fold's orbit loses contact, where harmonic
+  // balance cannot locate it (a jump of its fold test between two sheets of the branch, 1e-4
+  // from the exact fold). By default jumps locates it again by shooting; the whole search by
+  // shooting is the independent check (measured 2.3e-12 apart in omega; 8.6e-9 in eta_min,
+  // which is first order in where along the branch the fold was located, omega only second:
+  // shooting's fold states spread by 1.1e-7 across runs, so 1e-6).
+  const Result refined = RunCli("jumps --json");
+  const Result shooting = RunCli("jumps --json --method shooting");
+  const Result plain = RunCli("jumps --json --no-refine");
+  for (const Result* r : {&refined, &shooting, &plain}) ASSERT_EQ(r->status, 0) << r->err;
+  const nlohmann::json a = nlohmann::json::parse(refined.out);
+  const nlohmann::json b = nlohmann::json::parse(shooting.out);
+  const nlohmann::json c = nlohmann::json::parse(plain.out);
+  ASSERT_EQ(a["folds"].size(), 2u);
+  ASSERT_EQ(b["folds"].size(), 2u);
+  ASSERT_EQ(c["folds"].size(), 2u);
+  const nlohmann::json& down = a["folds"][0];
+  EXPECT_EQ(down["jump"], "down");
+  EXPECT_TRUE(down["located"].get<bool>());
+  EXPECT_EQ(down["refined_by"], "shooting");
+  EXPECT_NEAR(down["omega"].get<double>(), b["folds"][0]["omega"].get<double>(), 1e-8);
+  EXPECT_NEAR(down["eta_min"].get<double>(), b["folds"][0]["eta_min"].get<double>(), 1e-6);
+  EXPECT_EQ(down["unrefined_omega"].get<double>(), c["folds"][0]["omega"].get<double>());
+  // The jump up keeps contact: harmonic balance's own fold.
+  EXPECT_FALSE(a["folds"][1].contains("refined_by"));
+  EXPECT_EQ(a["folds"][1]["omega"].get<double>(), c["folds"][1]["omega"].get<double>());
+  // No fold is left in contact loss by harmonic balance alone: nothing to warn about. Without
+  // the refinement the fold is unlocated and the warning stands.
+  EXPECT_TRUE(a["warnings"].empty());
+  EXPECT_FALSE(c["folds"][0]["located"].get<bool>());
+  EXPECT_FALSE(c["folds"][0].contains("refined_by"));
+  EXPECT_FALSE(c["warnings"].empty());
+  const Result text = RunCli("jumps");
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("(located by shooting; harmonic balance: 0.9184"), std::string::npos)
+      << text.out;
+}
+
 TEST(Cli, FloquetListsTheCoexistingOrbitsWithTheirMultipliers) {
   // Between the folds of the benchmark curve three orbits coexist: two stable, one saddle.
   const Result r = RunCli("floquet --sigma 0.013 --zeta 0.005 --omega 0.97 --json");

@@ -367,6 +367,32 @@ TEST(Shooting, LocatesTheGrazingPointsOfAnImpactingCurve) {
   EXPECT_TRUE(fold(s, "up").located);
   EXPECT_TRUE(fold(hb, "up").located);
   EXPECT_NEAR(fold(hb, "up").omega, fold(s, "up").omega, 1e-9);
+
+  // Refined by shooting, harmonic balance's jump-down fold is located on a second shooting
+  // branch, started from harmonic balance's curve: independent of the first but for the
+  // integrator. The two agree to the shooting folds' noise in omega (measured 1e-11; the
+  // strongly impacting fold's test allows 1e-8). The orbit there is first order in where
+  // along the branch the fold was located, omega only second: the shooting folds' eta_min
+  // spread by 1.1e-7 across four runs (other windows, other starts), so 1e-6.
+  FrequencyResponseOptions refine_options = hb_options;
+  refine_options.refine_folds_by_shooting = true;
+  const FrequencyResponse refined = HertzFrequencyResponse(sigma, zeta, refine_options);
+  ASSERT_EQ(refined.folds.size(), 2u);
+  const ResponseEvent down = fold(refined, "down");
+  EXPECT_TRUE(down.located);
+  EXPECT_EQ(down.refined_by, "shooting");
+  EXPECT_EQ(down.unrefined_omega, fold(hb, "down").omega);
+  EXPECT_NEAR(down.omega, fold(s, "down").omega, 1e-8);
+  EXPECT_NEAR(down.orbit.eta_min, fold(s, "down").orbit.eta_min, 1e-6);
+  EXPECT_NEAR(down.orbit.ft_rms, fold(s, "down").orbit.ft_rms, 1e-6);
+  EXPECT_EQ(down.state.size(), 2);  // shooting's (eta, eta') at phase zero
+  // The jump up keeps contact: harmonic balance's own fold, untouched.
+  EXPECT_TRUE(fold(refined, "up").refined_by.empty());
+  EXPECT_EQ(fold(refined, "up").omega, fold(hb, "up").omega);
+  // The curve itself is harmonic balance's, point for point.
+  ASSERT_EQ(refined.points.size(), hb.points.size());
+  for (size_t i = 0; i < hb.points.size(); ++i)
+    EXPECT_EQ(refined.points[i].omega, hb.points[i].omega);
 }
 
 TEST(Shooting, TracesAStronglyImpactingResonanceDownToItsJumpDownFold) {

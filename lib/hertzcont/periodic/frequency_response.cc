@@ -167,6 +167,71 @@ void AddShootingBranch(const Oscillator& model, const Shooting& problem, const B
                  response);
 }
 
+// Shooting's residual carries the integrator's noise, amplified along long flights and near
+// folds (measured up to 3e-9 at rtol 1e-11 on sigma = 0.018, zeta = 0.005, where orbits fly
+// for 54 % of the period): Newton cannot go below it, and at 1e-11 the corrector had crept
+// to a halt at omega = 0.728 and failed to locate the jump-down fold.
+ContinuationOptions ShootingContinuation(ContinuationOptions c, const ShootingOptions& shooting) {
+  c.newton_tolerance = std::max(c.newton_tolerance, 100.0 * shooting.integrator.relative_tolerance);
+  return c;
+}
+
+// (q, q') at phase zero of a harmonic balance orbit (c0, a1, b1, ... per degree of freedom, in
+// harmonics of omega): shooting's unknowns.
+Vector StateAtPhaseZero(const Vector& harmonics, int n, double omega) {
+  const int m = static_cast<int>(harmonics.size()) / n;
+  Vector x(2 * n);
+  for (int d = 0; d < n; ++d) {
+    const double* row = harmonics.data() + static_cast<ptrdiff_t>(d) * m;
+    double q = row[0], v = 0.0;
+    for (int k = 1; 2 * k < m; ++k) {
+      q += row[2 * k - 1];
+      v += k * omega * row[2 * k];
+    }
+    x[d] = q;
+    x[n + d] = v;
+  }
+  return x;
+}
+
+// A harmonic balance fold whose orbit loses contact, located again by shooting: a branch from
+// `before` (the curve's point before the fold, on the side where the branch lies) towards the
+// fold, stopped at its first fold. Either branch through the fold leads there, so the
+// harmonic balance orbit need only be near one of them. The window allows far more than
+// harmonic balance's error there (SPEC.md: about 1e-4). False, and the fold left as it was,
+// where shooting locates none in it.
+bool RefineFoldByShooting(const Oscillator& model, const HarmonicLoad& load,
+                          const FrequencyResponseOptions& options, bool stability,
+                          const ResponsePoint& before, ResponseEvent* fold) {
+  constexpr double kWindow = 0.01;
+  ShootingOptions shooting_options = options.shooting;
+  shooting_options.stability_monitor = false;  // the fold's multipliers come at the end
+  Shooting problem(model, load, shooting_options);
+  ContinuationOptions c = ShootingContinuation(options.continuation, shooting_options);
+  const double reach = std::abs(fold->omega - before.omega) + kWindow;
+  c.lambda_min = std::max(std::min(before.omega, fold->omega) - reach, 0.5 * before.omega);
+  c.lambda_max = std::max(before.omega, fold->omega) + reach;
+  c.direction = fold->omega >= before.omega ? +1 : -1;
+  c.stop_after_folds = 1;
+  c.max_points = std::min(c.max_points, 200);
+  const Branch branch = Continue(
+      problem, StateAtPhaseZero(before.harmonics, model.num_dofs(), before.omega), before.omega, c);
+  const auto found = std::find_if(branch.events.begin(), branch.events.end(),
+                                  [](const Event& e) { return e.type == EventType::kFold; });
+  if (found == branch.events.end() || !found->located) return false;
+  const BranchPoint& p = found->point;
+  fold->unrefined_omega = fold->omega;
+  fold->omega = p.lambda;
+  fold->orbit = SummaryOf(model, problem.Analyse(p.u, p.lambda));
+  fold->located = true;
+  fold->bracket = found->bracket;
+  fold->state = p.u;
+  fold->refined_by = "shooting";
+  fold->multipliers.clear();
+  if (stability) fold->multipliers = problem.FloquetMultipliers(p.u, p.lambda);
+  return true;
+}
+
 }  // namespace
 
 OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
@@ -239,13 +304,7 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
       u0[d] = linear.SeriesValue(guess, d, 0.0);
       u0[n + d] = omega_start * linear.SeriesValue(guess, d, 0.0, 1);
     }
-    // The residual carries the integrator's noise, amplified along long flights and near
-    // folds (measured up to 3e-9 at rtol 1e-11 on sigma = 0.018, zeta = 0.005, where orbits
-    // fly for 54 % of the period): Newton cannot go below it, and at 1e-11 the corrector had
-    // crept to a halt at omega = 0.728 and failed to locate the jump-down fold.
-    ContinuationOptions c = continuation;
-    c.newton_tolerance =
-        std::max(c.newton_tolerance, 100.0 * shooting_options.integrator.relative_tolerance);
+    const ContinuationOptions c = ShootingContinuation(continuation, shooting_options);
     Branch branch;
     if (options.shooting_segments > 1) {
       MultipleShooting multiple(model, load, options.shooting_segments, shooting_options);
@@ -292,6 +351,47 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
     return m;
   };
   AssembleEvents(branch, summarize, multipliers, &response);
+  if (options.refine_folds_by_shooting && hb_options.subharmonic == 1) {
+    for (ResponseEvent& e : response.events) {
+      const size_t a = static_cast<size_t>(e.after_point);
+      if (e.type != "fold" || e.orbit.min_gap > 0.0 || e.after_point < 0 ||
+          a >= response.points.size()) {
+        continue;
+      }
+      // The start: the nearest point back along the branch that lies kStartDistance or more
+      // from the fold in omega. Harmonic balance's fold, and its points near it, can lie on
+      // the side where the exact branch does not exist (the paper's rig: its point before
+      // the jump-down fold lies 1.4e-4 below shooting's fold), where shooting has no orbit.
+      // Never back past another fold: the branch from there would meet that one first.
+      constexpr double kStartDistance = 2e-3;
+      const auto fold_after = [&](size_t i) {
+        return std::any_of(response.folds.begin(), response.folds.end(),
+                           [&](const auto& f) { return f.after_point == static_cast<int>(i); });
+      };
+      size_t start = a;
+      while (start > 0 && a - start < 8 && !fold_after(start - 1) &&
+             std::abs(response.points[start].omega - e.omega) < kStartDistance) {
+        --start;
+      }
+      ResponseEvent refined = e;
+      if (!RefineFoldByShooting(model, load, options, has_stability, response.points[start],
+                                &refined)) {
+        continue;
+      }
+      // Harmonic balance's nearest fold must be this one, or shooting found another.
+      const bool nearest =
+          std::all_of(response.folds.begin(), response.folds.end(), [&](const auto& f) {
+            return std::abs(refined.omega - f.omega) >= std::abs(refined.omega - e.omega);
+          });
+      if (!nearest) continue;
+      for (ResponseEvent& f : response.folds) {
+        if (f.omega == e.omega) f = refined;  // with its jump label, assigned above
+      }
+      e = refined;
+    }
+    std::sort(response.folds.begin(), response.folds.end(),
+              [](const auto& a, const auto& b) { return a.omega < b.omega; });
+  }
   return response;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 /// Frequency-response curves of the Hertz contact by harmonic balance and continuation in
 /// omega: the branch with SPEC.md's fields, its folds (jumps), grazing points and stability.
+#include <cmath>
 #include <complex>
 #include <string>
 #include <vector>
@@ -36,6 +37,11 @@ struct FrequencyResponseOptions {
   /// Shooting only: segments per period (1: single shooting; > 1: MultipleShooting, whose
   /// points are reported by their first segment's state, at the section).
   int shooting_segments{1};
+  /// Harmonic balance only: each fold whose orbit loses contact, where harmonic balance is
+  /// off by 1e-4 or so (SPEC.md), is located again by shooting, exact there, on a short
+  /// branch from the curve's point before it (ResponseEvent::refined_by). A fold that
+  /// shooting does not locate keeps harmonic balance's values.
+  bool refine_folds_by_shooting{false};
 
   bool IsValid(std::string* why) const;
 };
@@ -69,6 +75,10 @@ struct ResponseEvent {
   /// by decreasing modulus.
   std::vector<std::complex<double>> multipliers;
   Vector state;  ///< the located orbit's unknowns (as ResponsePoint::harmonics)
+  /// "shooting" for a harmonic balance fold located again by shooting (omega, orbit,
+  /// multipliers and state, (eta, eta') at phase 0, are then shooting's); else empty.
+  std::string refined_by;
+  double unrefined_omega{NAN};  ///< a refined fold's omega by harmonic balance
 };
 
 struct FrequencyResponse {
