@@ -49,8 +49,8 @@ nlohmann::json EventJson(const ResponseEvent& e, const RigScales& rig) {
 
 // A failed run, with the way out when harmonic balance failed on an orbit that loses contact
 // (where its convergence in H is only algebraic and its Newton steps may stall).
-NotConverged RunFailed(const FrequencyResponse& r, bool shooting) {
-  std::string message = r.summary.BriefReport();
+NotConverged RunFailed(const FrequencyResponse& r, bool shooting, const std::string& note = "") {
+  std::string message = (note.empty() ? "" : note + "; ") + r.summary.BriefReport();
   if (!shooting && !r.points.empty() && r.points.back().contact_loss) {
     message += " (the branch had lost contact there, where harmonic balance converges only "
                "algebraically: use --method shooting)";
@@ -91,11 +91,12 @@ class ResponseCommandBase : public Command {
   void RegisterCommon(CLI::App* sub) {
     sub->add_option("--sigma", sigma_, "forcing amplitude Fe/Fs (default: the paper's 0.018 rms)");
     sub->add_option("--zeta", zeta_, "damping ratio (default: the rig's)");
-    sub->add_option("--method", method_,
-                    "periodic solver: hb (harmonic balance) or shooting (exact across contact "
-                    "loss)")
-        ->check(CLI::IsMember({"hb", "shooting"}))
-        ->capture_default_str();
+    method_option_ = sub->add_option("--method", method_,
+                                     "periodic solver: hb (harmonic balance) or shooting (exact "
+                                     "across contact loss; by default also where harmonic "
+                                     "balance stalls there)")
+                         ->check(CLI::IsMember({"hb", "shooting"}))
+                         ->capture_default_str();
     sub->add_option("--harmonics", harmonics_, "harmonics at the start (adapted along the branch)")
         ->capture_default_str();
     sub->add_flag("--fixed-harmonics", fixed_harmonics_, "keep H fixed (no adaptation)");
@@ -150,6 +151,26 @@ class ResponseCommandBase : public Command {
     RequireOption(std::isfinite(*zeta) && *zeta > 0.0, "--zeta", *zeta, "be > 0");
   }
 
+  // Harmonic balance stalls where the orbit bounces far (its switched force converges only
+  // algebraically in H, and its Newton steps stall): unless --method was given, the run is
+  // repeated by shooting, the method of record there, and *note says so. The results, and
+  // method_, are then shooting's.
+  FrequencyResponse Trace(double sigma, double zeta, FrequencyResponseOptions* options,
+                          ContinuationObserver* progress, std::string* note) {
+    FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, *options, progress);
+    if (r.ok() || method_ != "hb" || method_option_->count() > 0 || r.points.empty() ||
+        !r.points.back().contact_loss) {
+      return r;
+    }
+    *note = "harmonic balance stalled at omega = " + Num(r.points.back().omega, 6) +
+            ", where the orbit loses contact (eta_min = " + Num(r.points.back().orbit.eta_min, 6) +
+            "): traced by shooting instead";
+    method_ = "shooting";
+    options->method = PeriodicMethod::kShooting;
+    options->refine_folds_by_shooting = false;
+    return HertzFrequencyResponse(sigma, zeta, *options, progress);
+  }
+
   // Progress on a terminal: the frequency reached and the points so far.
   class Progress final : public ContinuationObserver {
    public:
@@ -171,6 +192,7 @@ class ResponseCommandBase : public Command {
 
   std::optional<double> sigma_, zeta_;
   std::string method_{"hb"};
+  CLI::Option* method_option_{nullptr};
   int harmonics_{12};
   bool fixed_harmonics_{false};
   bool no_refine_{false};
@@ -222,8 +244,8 @@ class FrfCommand final : public ResponseCommandBase {
     options.continuation.max_step = max_step_;
     options.continuation.initial_step = std::min(options.continuation.initial_step, max_step_);
     Progress progress(StderrIsTerminal() && !json_);
-    const FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
-    if (!r.ok()) throw RunFailed(r, method_ == "shooting");
+    const FrequencyResponse r = Trace(sigma, zeta, &options, &progress, &note_);
+    if (!r.ok()) throw RunFailed(r, method_ == "shooting", note_);
     std::vector<FrequencyResponse> doubled;
     if (period_doubled_) {
       for (const ResponseEvent& e : r.events) {
@@ -294,27 +316,30 @@ class FrfCommand final : public ResponseCommandBase {
     for (const auto& e : r.folds) folds.push_back(EventJson(e, scales));
     for (const auto& e : r.grazing) grazing.push_back(EventJson(e, scales));
     for (const auto& e : r.events) events.push_back(EventJson(e, scales));
-    return {{"sigma", r.sigma},
-            {"zeta", r.zeta},
-            {"method", method_},
-            {"omega_min", omega_min_},
-            {"omega_max", omega_max_},
-            {"points", points},
-            {"folds", folds},
-            {"grazing", grazing},
-            {"events", events},
-            {"summary",
-             {{"points", r.summary.points},
-              {"newton_iterations", r.summary.newton_iterations},
-              {"evaluations", r.summary.evaluations},
-              {"factorisations", r.summary.factorisations},
-              {"rejected_steps", r.summary.rejected_steps},
-              {"adaptations", r.summary.adaptations},
-              {"seconds", r.summary.seconds},
-              {"report", r.summary.BriefReport()}}},
-            {"warnings", ContactLossWarning(r, method_ == "shooting").empty() ? nlohmann::json::array()
-                                                          : nlohmann::json::array({ContactLossWarning(r, method_ == "shooting")})},
-            {"rig", RigJson(rig, scales)}};
+    return {
+        {"sigma", r.sigma},
+        {"zeta", r.zeta},
+        {"method", method_},
+        {"note", note_},
+        {"omega_min", omega_min_},
+        {"omega_max", omega_max_},
+        {"points", points},
+        {"folds", folds},
+        {"grazing", grazing},
+        {"events", events},
+        {"summary",
+         {{"points", r.summary.points},
+          {"newton_iterations", r.summary.newton_iterations},
+          {"evaluations", r.summary.evaluations},
+          {"factorisations", r.summary.factorisations},
+          {"rejected_steps", r.summary.rejected_steps},
+          {"adaptations", r.summary.adaptations},
+          {"seconds", r.summary.seconds},
+          {"report", r.summary.BriefReport()}}},
+        {"warnings", ContactLossWarning(r, method_ == "shooting").empty()
+                         ? nlohmann::json::array()
+                         : nlohmann::json::array({ContactLossWarning(r, method_ == "shooting")})},
+        {"rig", RigJson(rig, scales)}};
   }
 
   void PrintText(const FrequencyResponse& r, const RigScales& scales) const {
@@ -322,6 +347,7 @@ class FrfCommand final : public ResponseCommandBase {
               << "): sigma = " << Num(r.sigma)
               << ", zeta = " << Num(r.zeta) << ", omega in [" << Num(omega_min_) << ", "
               << Num(omega_max_) << "], f_N = " << Num(scales.f_n, 8) << " Hz\n";
+    if (!note_.empty()) std::cout << "note: " << note_ << "\n";
     std::vector<std::vector<std::string>> rows{{"omega", "f [Hz]", "eta_min", "eta_max", "amp_h1",
                                                 "ft_rms", "ft_rms [N]", "stable", "H"}};
     for (const ResponsePoint& p : r.points) {
@@ -359,6 +385,7 @@ class FrfCommand final : public ResponseCommandBase {
   bool no_stability_{false};
   bool period_doubled_{false};
   double max_step_{0.1};
+  std::string note_;  // the fallback to shooting, if taken
   std::optional<std::string> csv_, plot_;
   std::string plot_quantity_{"load"};
 
@@ -446,8 +473,9 @@ class JumpsCommand final : public ResponseCommandBase {
     options.harmonic_balance.path_truncation_tolerance =
         std::max(tolerance_, std::min(1e-3, 100.0 * tolerance_));
     Progress progress(StderrIsTerminal() && !json_);
-    FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options, &progress);
-    if (!r.ok()) throw RunFailed(r, method_ == "shooting");
+    std::string fallback;
+    FrequencyResponse r = Trace(sigma, zeta, &options, &progress, &fallback);
+    if (!r.ok()) throw RunFailed(r, method_ == "shooting", fallback);
     // Far above the contact-loss threshold the bouncing resonance may lean past omega_min
     // without folding back (the period-1 bounce persists at low frequency, its flight growing
     // like T^2). Its jump down then lies below the window; the jump up is the fold of the
@@ -460,7 +488,7 @@ class JumpsCommand final : public ResponseCommandBase {
       below.stop_after_two_folds = false;
       below.continuation.stop_after_folds = 1;
       const FrequencyResponse low = HertzFrequencyResponse(sigma, zeta, below, &progress);
-      if (!low.ok()) throw RunFailed(low, method_ == "shooting");
+      if (!low.ok()) throw RunFailed(low, method_ == "shooting", fallback);
       note = "the resonant branch still bounces at omega = " + Num(r.points.back().omega, 6) +
              " (eta_min = " + Num(r.points.back().orbit.eta_min, 6) + ") on leaving [" +
              Num(options.omega_min, 3) + ", " + Num(options.omega_max, 3) +
@@ -471,6 +499,7 @@ class JumpsCommand final : public ResponseCommandBase {
         r.folds.push_back(f);
       }
     }
+    if (!fallback.empty()) note = note.empty() ? fallback : fallback + "; " + note;
     if (json_) {
       nlohmann::json folds = nlohmann::json::array();
       for (const auto& f : r.folds) folds.push_back(EventJson(f, scales));

@@ -52,6 +52,17 @@ int Lines(const std::string& s) {
   return lines;
 }
 
+// The first fold up from omega = 0.9 by harmonic balance (stopped there): the jump up of a
+// curve whose small-amplitude branch keeps contact.
+hertzcont::FrequencyResponse FirstFoldFromBelow(double sigma, double zeta) {
+  hertzcont::FrequencyResponseOptions hb;
+  hb.omega_min = 0.9;
+  hb.omega_max = 1.0;
+  hb.stability = false;
+  hb.continuation.stop_after_folds = 1;
+  return hertzcont::HertzFrequencyResponse(sigma, zeta, hb);
+}
+
 struct BadInput {
   const char* arguments;
   const char* named;  // the offending value, which the one-line message must contain
@@ -148,8 +159,9 @@ TEST(Cli, NonConvergenceExitsThreeAndPrintsNoNumbers) {
   EXPECT_EQ(r.status, 3) << r.err;
   EXPECT_NE(r.err.find("not converged"), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty());
-  // Harmonic balance stalling on the bouncing resonance (sigma = 0.03) says what works there.
-  const Result hb = RunCli("jumps --sigma 0.03 --zeta 0.005");
+  // Harmonic balance stalling on the bouncing resonance (sigma = 0.03), when asked for by
+  // name, says what works there.
+  const Result hb = RunCli("jumps --sigma 0.03 --zeta 0.005 --method hb");
   EXPECT_EQ(hb.status, 3) << hb.err;
   EXPECT_NE(hb.err.find("use --method shooting"), std::string::npos) << hb.err;
   EXPECT_TRUE(hb.out.empty());
@@ -246,12 +258,7 @@ TEST(Cli, JumpsFarAboveContactLossGivesTheJumpUpAndSaysWhereTheJumpDownIs) {
   EXPECT_NE(j["note"].get<std::string>().find("jump down lies below"), std::string::npos);
   // That fold's orbit keeps contact (eta_min = -0.75), where harmonic balance is exact to its
   // truncation: the same fold by HB, independently (measured 1.6e-12 apart; bound 1e-8).
-  hertzcont::FrequencyResponseOptions hb;
-  hb.omega_min = 0.9;
-  hb.omega_max = 1.0;
-  hb.stability = false;
-  hb.continuation.stop_after_folds = 1;
-  const hertzcont::FrequencyResponse h = hertzcont::HertzFrequencyResponse(0.03, 0.005, hb);
+  const hertzcont::FrequencyResponse h = FirstFoldFromBelow(0.03, 0.005);
   ASSERT_EQ(h.folds.size(), 1u) << h.BriefReport();
   EXPECT_NEAR(j["folds"][0]["omega"].get<double>(), h.folds[0].omega, 1e-8);
   EXPECT_GT(j["folds"][0]["eta_min"].get<double>(), -1.5);
@@ -447,6 +454,33 @@ TEST(Cli, JumpsLocatesTheRigsJumpDownFoldByShootingWhereTheContactIsLost) {
   ASSERT_EQ(text.status, 0) << text.err;
   EXPECT_NE(text.out.find("(located by shooting; harmonic balance: 0.9184"), std::string::npos)
       << text.out;
+}
+
+TEST(Cli, JumpsFallsBackToShootingWhereHarmonicBalanceStallsInContactLoss) {
+  // sigma = 0.016, zeta = 0.005: harmonic balance stalls at omega = 0.887, on its way down to
+  // the jump-down fold (0.862, eta_min = -2.38). Without --method, jumps then traces the
+  // search by shooting and says so.
+  const Result r = RunCli("jumps --sigma 0.016 --zeta 0.005 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "shooting");
+  EXPECT_NE(j["note"].get<std::string>().find("harmonic balance stalled at omega = 0.88"),
+            std::string::npos)
+      << j["note"];
+  ASSERT_EQ(j["folds"].size(), 2u);
+  EXPECT_EQ(j["folds"][0]["jump"], "down");
+  EXPECT_TRUE(j["folds"][0]["located"].get<bool>());
+  EXPECT_LT(j["folds"][0]["eta_min"].get<double>(), -1.5);
+  // The jump up keeps contact: harmonic balance from below locates it independently
+  // (smooth orbits; the two methods agree to 1e-9 there, Cli.JumpsByShootingAgree...).
+  const hertzcont::FrequencyResponse h = FirstFoldFromBelow(0.016, 0.005);
+  ASSERT_EQ(h.folds.size(), 1u) << h.BriefReport();
+  EXPECT_NEAR(j["folds"][1]["omega"].get<double>(), h.folds[0].omega, 1e-8);
+  // The text says it too.
+  const Result text = RunCli("jumps --sigma 0.016 --zeta 0.005");
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("Jumps (shooting)"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("traced by shooting instead"), std::string::npos) << text.out;
 }
 
 TEST(Cli, FloquetListsTheCoexistingOrbitsWithTheirMultipliers) {
