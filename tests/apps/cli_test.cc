@@ -248,20 +248,28 @@ TEST(Cli, JumpsJsonGivesBothFoldsWithTheirDirections) {
 }
 
 TEST(Cli, JumpsFarAboveContactLossGivesTheJumpUpAndSaysWhereTheJumpDownIs) {
-  // sigma = 0.03, zeta = 0.005 (2.3 sigma_star): the bouncing resonance leans past omega = 0.2
-  // without folding back, so only the small-amplitude branch's jump up lies in the window.
-  const Result r = RunCli("jumps --sigma 0.03 --zeta 0.005 --method shooting --json");
-  ASSERT_EQ(r.status, 0) << r.err;
-  const nlohmann::json j = nlohmann::json::parse(r.out);
-  ASSERT_EQ(j["folds"].size(), 1u);
-  EXPECT_EQ(j["folds"][0]["jump"], "up");
-  EXPECT_NE(j["note"].get<std::string>().find("jump down lies below"), std::string::npos);
-  // That fold's orbit keeps contact (eta_min = -0.75), where harmonic balance is exact to its
-  // truncation: the same fold by HB, independently (measured 1.6e-12 apart; bound 1e-8).
-  const hertzcont::FrequencyResponse h = FirstFoldFromBelow(0.03, 0.005);
-  ASSERT_EQ(h.folds.size(), 1u) << h.BriefReport();
-  EXPECT_NEAR(j["folds"][0]["omega"].get<double>(), h.folds[0].omega, 1e-8);
-  EXPECT_GT(j["folds"][0]["eta_min"].get<double>(), -1.5);
+  // sigma = 0.03 and 0.022, zeta = 0.005 (2.3 and 1.7 sigma_star): the bouncing resonance
+  // leans past omega = 0.2 without folding back, so only the small-amplitude branch's jump up
+  // lies in the window. At sigma = 0.022 the orbit flies for nine tenths of its period by
+  // omega = 0.23, its state at the section reaching |eta| ~ 70, and the residual's noise
+  // (relative to the state) 3e-8: against an absolute 1e-9 the corrector stalled there and
+  // the run exited 3, until the tolerance was made relative (Shooting::ToleranceScale).
+  for (const char* sigma : {"0.03", "0.022"}) {
+    const Result r =
+        RunCli(std::string("jumps --sigma ") + sigma + " --zeta 0.005 --method shooting --json");
+    ASSERT_EQ(r.status, 0) << sigma << ": " << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["folds"].size(), 1u) << sigma;
+    EXPECT_EQ(j["folds"][0]["jump"], "up");
+    EXPECT_NE(j["note"].get<std::string>().find("jump down lies below"), std::string::npos);
+    // That fold's orbit keeps contact (eta_min = -0.75), where harmonic balance is exact to
+    // its truncation: the same fold by HB, independently (measured 1.6e-12 apart at 0.03;
+    // bound 1e-8).
+    const hertzcont::FrequencyResponse h = FirstFoldFromBelow(std::stod(sigma), 0.005);
+    ASSERT_EQ(h.folds.size(), 1u) << h.BriefReport();
+    EXPECT_NEAR(j["folds"][0]["omega"].get<double>(), h.folds[0].omega, 1e-8) << sigma;
+    EXPECT_GT(j["folds"][0]["eta_min"].get<double>(), -1.5);
+  }
 }
 
 TEST(Cli, JumpsLocusMeetsAtTheCusp) {

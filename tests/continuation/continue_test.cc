@@ -4,7 +4,9 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <vector>
 
@@ -483,6 +485,51 @@ TEST(Continue, ReportsAnInitialPointThatDoesNotConverge) {
   EXPECT_EQ(branch.summary.termination, ContinuationTermination::kInitialPointFailed);
   EXPECT_FALSE(branch.summary.ok());
   EXPECT_TRUE(branch.points.empty());
+}
+
+TEST(Continue, ARelativeToleranceFollowsABranchWithRelativeNoise) {
+  // x = 100 (1 + lambda), its residual carrying noise of 1e-9 |x| (an integrator's relative
+  // error, amplified: shooting's far-flying orbits, |eta| ~ 70, had residuals noisy to 3e-8
+  // and stalled the corrector at a 1e-9 tolerance). A pseudo-random function of x's bits:
+  // Newton's corrections then wander at 1e-7 however close it gets.
+  class RelativelyNoisyLine final : public ContinuationProblem {
+   public:
+    explicit RelativelyNoisyLine(bool relative) : relative_(relative) {}
+    int num_unknowns() const override { return 1; }
+    bool Evaluate(const Vector& u, double lambda, Vector* f, Matrix* ju,
+                  Vector* jl) const override {
+      const double x = u[0];
+      const uint64_t bits = std::bit_cast<uint64_t>(x) * 0x9E3779B97F4A7C15ull;
+      const double noise = 1e-9 * std::abs(x) * (static_cast<double>(bits >> 11) * 0x1p-53 - 0.5);
+      if (f != nullptr) *f = Vector::Constant(1, x - 100.0 * (1.0 + lambda) + noise);
+      if (ju != nullptr) *ju = Matrix::Constant(1, 1, 1.0);
+      if (jl != nullptr) *jl = Vector::Constant(1, -100.0);
+      return true;
+    }
+    double ToleranceScale(const Vector& u) const override {
+      return relative_ ? u.lpNorm<Eigen::Infinity>() : 1.0;
+    }
+
+   private:
+    bool relative_;
+  };
+  ContinuationOptions options;
+  options.lambda_min = -0.5;
+  options.lambda_max = 1.0;
+  options.newton_tolerance = 1e-9;
+  options.locate_events = false;
+  RelativelyNoisyLine absolute(false), relative(true);
+  // An absolute tolerance: Newton's corrections never settle below it, from the start on.
+  const Branch stalled = Continue(absolute, Vector::Constant(1, 100.0), 0.0, options);
+  EXPECT_EQ(stalled.summary.termination, ContinuationTermination::kInitialPointFailed);
+  const Branch traced = Continue(relative, Vector::Constant(1, 100.0), 0.0, options);
+  ASSERT_TRUE(traced.summary.ok()) << traced.summary.BriefReport();
+  EXPECT_EQ(traced.points.back().lambda, 1.0);
+  // Each point within the noise's reach of the line: its correction's bound, 30 tolerances
+  // at |x| <= 200.
+  for (const BranchPoint& p : traced.points) {
+    EXPECT_NEAR(p.u[0], 100.0 * (1.0 + p.lambda), 30 * 1e-9 * 200.0);
+  }
 }
 
 TEST(Continue, RejectsAWrongSizedStart) {

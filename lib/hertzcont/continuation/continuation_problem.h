@@ -32,6 +32,12 @@ class ContinuationProblem {
   /// that carries an integrator's noise (shooting) says false.
   virtual bool CheapResidual() const { return false; }
 
+  /// The size of u that the corrector's tolerance is relative to: Newton converges once its
+  /// correction is below newton_tolerance x max(1, ToleranceScale(u)). A residual carrying an
+  /// integrator's relative noise (shooting) gives |u|; the default keeps the tolerance
+  /// absolute.
+  virtual double ToleranceScale(const Vector& /*u*/) const { return 1.0; }
+
   /// Scalar test functions located by the driver where they change sign (e.g. eta_min + 3/2).
   virtual int num_monitors() const { return 0; }
   virtual MonitorKind monitor_kind(int /*i*/) const { return MonitorKind::kOther; }

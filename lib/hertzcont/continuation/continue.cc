@@ -174,6 +174,12 @@ struct NewtonMonitor {
   }
 };
 
+// Newton's tolerance at u: options.newton_tolerance, relative to the problem's scale of u.
+double NewtonTolerance(const ContinuationProblem& problem, const ContinuationOptions& options,
+                       const Vector& u) {
+  return options.newton_tolerance * std::max(1.0, problem.ToleranceScale(u));
+}
+
 // A non-finite Jacobian needs no O(n^2) check here: it makes the Newton step (or the tangent)
 // non-finite, which the corrector treats as divergence.
 bool Evaluate(const ContinuationProblem& problem, Workspace& ws, const Vector& y) {
@@ -268,7 +274,8 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
   const int n = ws.n;
   const bool chord = options.chord_contraction > 0.0 && problem.CheapResidual();
   *y = y_pred;
-  NewtonMonitor monitor{options.newton_tolerance};
+  const double tolerance = NewtonTolerance(problem, options, y_pred.head(n));
+  NewtonMonitor monitor{tolerance};
   bool refactor = !chord || !ws.factored;
   if (!refactor) ws.drift = INFINITY;  // held from another corrector: not at this path
   ws.history = 0;  // and its updates were along another path
@@ -282,7 +289,7 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
       if (!Factorise(problem, ws, *y, t)) return false;
       // A chord step can understate the remaining error (an old Jacobian that is too stiff):
       // Newton's contraction is judged afresh, or its first step would look like divergence.
-      if (chords > 0) monitor = NewtonMonitor{options.newton_tolerance};
+      if (chords > 0) monitor = NewtonMonitor{tolerance};
       ++factorisations;
     } else {
       ++ws.evaluations;
@@ -312,7 +319,7 @@ bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
       if (!updated || !std::isfinite(step) || (monitor.iteration > 0 && theta >= 1.0)) {
         if (!restarted) {
           *y = y_pred;
-          monitor = NewtonMonitor{options.newton_tolerance};
+          monitor = NewtonMonitor{tolerance};
           restarted = true;
         }
         refactor = true;
@@ -955,7 +962,7 @@ bool SolveAtFixedLambda(const ContinuationProblem& problem, double lambda, Vecto
   BorderedSolver lu;  // the same dense and sparse paths as the bordered systems
   lu.sparse_above = options.sparse_above;
   lu.sparse_density = options.sparse_density;
-  NewtonMonitor monitor{options.newton_tolerance};
+  NewtonMonitor monitor{NewtonTolerance(problem, options, *u)};
   for (int k = 0; k < 4 * options.max_newton_iterations; ++k) {
     if (!problem.Evaluate(*u, lambda, &residual, &jacobian, nullptr)) return false;
     if (!lu.compute(jacobian)) return false;
@@ -1041,7 +1048,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     u = u0;
     iterations = 0;
     if (!problem.Evaluate(u, lambda0, &residual, nullptr, nullptr) ||
-        !(residual.lpNorm<Eigen::Infinity>() <= options.newton_tolerance)) {
+        !(residual.lpNorm<Eigen::Infinity>() <= NewtonTolerance(problem, options, u))) {
       return finish(ContinuationTermination::kInitialPointFailed,
                     "Newton did not converge at lambda = " + FormatValue(lambda0));
     }

@@ -56,6 +56,8 @@ class Shooting final : public ContinuationProblem, public TwoParameterPeriodic {
            Parameter parameter = Parameter::kOmega);
 
   int num_unknowns() const override { return 2 * n_; }
+  /// |x0|: the integrator's noise is relative to the state (far flights: |eta| ~ 70).
+  double ToleranceScale(const Vector& u) const override { return u.lpNorm<Eigen::Infinity>(); }
   bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
                 Vector* jacobian_lambda) const override;
   bool EvaluateAt(const Vector& u, double omega, double scale, Vector* residual,
