@@ -506,7 +506,7 @@ TEST(Continue, ARelativeToleranceFollowsABranchWithRelativeNoise) {
       if (jl != nullptr) *jl = Vector::Constant(1, -100.0);
       return true;
     }
-    double ToleranceScale(const Vector& u) const override {
+    double ToleranceScale(const Eigen::Ref<const Vector>& u) const override {
       return relative_ ? u.lpNorm<Eigen::Infinity>() : 1.0;
     }
 

@@ -36,7 +36,7 @@ class ContinuationProblem {
   /// correction is below newton_tolerance x max(1, ToleranceScale(u)). A residual carrying an
   /// integrator's relative noise (shooting) gives |u|; the default keeps the tolerance
   /// absolute.
-  virtual double ToleranceScale(const Vector& /*u*/) const { return 1.0; }
+  virtual double ToleranceScale(const Eigen::Ref<const Vector>& /*u*/) const { return 1.0; }
 
   /// Scalar test functions located by the driver where they change sign (e.g. eta_min + 3/2).
   virtual int num_monitors() const { return 0; }

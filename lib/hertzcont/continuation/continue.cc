@@ -176,7 +176,7 @@ struct NewtonMonitor {
 
 // Newton's tolerance at u: options.newton_tolerance, relative to the problem's scale of u.
 double NewtonTolerance(const ContinuationProblem& problem, const ContinuationOptions& options,
-                       const Vector& u) {
+                       const Eigen::Ref<const Vector>& u) {
   return options.newton_tolerance * std::max(1.0, problem.ToleranceScale(u));
 }
 

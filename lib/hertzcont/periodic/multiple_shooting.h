@@ -23,7 +23,9 @@ class MultipleShooting final : public ContinuationProblem {
   int segments() const { return segments_; }
   int num_unknowns() const override { return segments_ * 2 * n_; }
   /// The largest segment state, as Shooting's: the integrator's noise is relative to it.
-  double ToleranceScale(const Vector& u) const override { return u.lpNorm<Eigen::Infinity>(); }
+  double ToleranceScale(const Eigen::Ref<const Vector>& u) const override {
+    return u.lpNorm<Eigen::Infinity>();
+  }
   bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
                 Vector* jacobian_lambda) const override;
 

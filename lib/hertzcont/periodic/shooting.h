@@ -57,7 +57,9 @@ class Shooting final : public ContinuationProblem, public TwoParameterPeriodic {
 
   int num_unknowns() const override { return 2 * n_; }
   /// |x0|: the integrator's noise is relative to the state (far flights: |eta| ~ 70).
-  double ToleranceScale(const Vector& u) const override { return u.lpNorm<Eigen::Infinity>(); }
+  double ToleranceScale(const Eigen::Ref<const Vector>& u) const override {
+    return u.lpNorm<Eigen::Infinity>();
+  }
   bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
                 Vector* jacobian_lambda) const override;
   bool EvaluateAt(const Vector& u, double omega, double scale, Vector* residual,
