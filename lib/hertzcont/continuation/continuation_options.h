@@ -18,7 +18,8 @@ struct ContinuationOptions {
   int direction{+1};            ///< initial sign of d lambda / ds
   int max_points{5000};
   int max_newton_iterations{8};
-  /// Newton stops when its estimated error (inf-norm of the remaining correction) is below.
+  /// Newton stops when its estimated error (inf-norm of the remaining correction) is below
+  /// this times max(1, ContinuationProblem::ToleranceScale(u)) (shooting: relative to |u|).
   double newton_tolerance{1e-11};
   /// Newton iterations the step controller aims at: fewer grow the step, more shrink it.
   int target_newton_iterations{5};

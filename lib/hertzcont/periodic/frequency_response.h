@@ -39,8 +39,9 @@ struct FrequencyResponseOptions {
   int shooting_segments{1};
   /// Harmonic balance only: each fold whose orbit loses contact, where harmonic balance is
   /// off by 1e-4 or so (SPEC.md), is located again by shooting, exact there, on a short
-  /// branch from the curve's point before it (ResponseEvent::refined_by). A fold that
-  /// shooting does not locate keeps harmonic balance's values.
+  /// branch from the curve's nearest point 2e-3 or more before it in omega
+  /// (ResponseEvent::refined_by). A fold that shooting does not locate keeps harmonic
+  /// balance's values.
   bool refine_folds_by_shooting{false};
 
   bool IsValid(std::string* why) const;
