@@ -232,6 +232,51 @@ bool RefineFoldByShooting(const Oscillator& model, const HarmonicLoad& load,
   return true;
 }
 
+// Each harmonic balance fold whose orbit loses contact, located again by shooting
+// (FrequencyResponseOptions::refine_folds_by_shooting), in both the events and the folds.
+void RefineContactLossFolds(const Oscillator& model, const HarmonicLoad& load,
+                            const FrequencyResponseOptions& options, bool stability,
+                            FrequencyResponse* response) {
+  for (ResponseEvent& e : response->events) {
+    const size_t a = static_cast<size_t>(e.after_point);
+    if (e.type != "fold" || e.orbit.min_gap > 0.0 || e.after_point < 0 ||
+        a >= response->points.size()) {
+      continue;
+    }
+    // The start: the nearest point back along the branch that lies kStartDistance or more
+    // from the fold in omega. Harmonic balance's fold, and its points near it, can lie on
+    // the side where the exact branch does not exist (the paper's rig: its point before
+    // the jump-down fold lies 1.4e-4 below shooting's fold), where shooting has no orbit.
+    // Never back past another fold: the branch from there would meet that one first.
+    constexpr double kStartDistance = 2e-3;
+    const auto fold_after = [&](size_t i) {
+      return std::any_of(response->folds.begin(), response->folds.end(),
+                         [&](const auto& f) { return f.after_point == static_cast<int>(i); });
+    };
+    size_t start = a;
+    while (start > 0 && a - start < 8 && !fold_after(start - 1) &&
+           std::abs(response->points[start].omega - e.omega) < kStartDistance) {
+      --start;
+    }
+    ResponseEvent refined = e;
+    if (!RefineFoldByShooting(model, load, options, stability, response->points[start], &refined)) {
+      continue;
+    }
+    // Harmonic balance's nearest fold must be this one, or shooting found another.
+    const bool nearest =
+        std::all_of(response->folds.begin(), response->folds.end(), [&](const auto& f) {
+          return std::abs(refined.omega - f.omega) >= std::abs(refined.omega - e.omega);
+        });
+    if (!nearest) continue;
+    for (ResponseEvent& f : response->folds) {
+      if (f.omega == e.omega) f = refined;  // with its jump label, assigned above
+    }
+    e = refined;
+  }
+  std::sort(response->folds.begin(), response->folds.end(),
+            [](const auto& a, const auto& b) { return a.omega < b.omega; });
+}
+
 }  // namespace
 
 OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
@@ -352,45 +397,7 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
   };
   AssembleEvents(branch, summarize, multipliers, &response);
   if (options.refine_folds_by_shooting && hb_options.subharmonic == 1) {
-    for (ResponseEvent& e : response.events) {
-      const size_t a = static_cast<size_t>(e.after_point);
-      if (e.type != "fold" || e.orbit.min_gap > 0.0 || e.after_point < 0 ||
-          a >= response.points.size()) {
-        continue;
-      }
-      // The start: the nearest point back along the branch that lies kStartDistance or more
-      // from the fold in omega. Harmonic balance's fold, and its points near it, can lie on
-      // the side where the exact branch does not exist (the paper's rig: its point before
-      // the jump-down fold lies 1.4e-4 below shooting's fold), where shooting has no orbit.
-      // Never back past another fold: the branch from there would meet that one first.
-      constexpr double kStartDistance = 2e-3;
-      const auto fold_after = [&](size_t i) {
-        return std::any_of(response.folds.begin(), response.folds.end(),
-                           [&](const auto& f) { return f.after_point == static_cast<int>(i); });
-      };
-      size_t start = a;
-      while (start > 0 && a - start < 8 && !fold_after(start - 1) &&
-             std::abs(response.points[start].omega - e.omega) < kStartDistance) {
-        --start;
-      }
-      ResponseEvent refined = e;
-      if (!RefineFoldByShooting(model, load, options, has_stability, response.points[start],
-                                &refined)) {
-        continue;
-      }
-      // Harmonic balance's nearest fold must be this one, or shooting found another.
-      const bool nearest =
-          std::all_of(response.folds.begin(), response.folds.end(), [&](const auto& f) {
-            return std::abs(refined.omega - f.omega) >= std::abs(refined.omega - e.omega);
-          });
-      if (!nearest) continue;
-      for (ResponseEvent& f : response.folds) {
-        if (f.omega == e.omega) f = refined;  // with its jump label, assigned above
-      }
-      e = refined;
-    }
-    std::sort(response.folds.begin(), response.folds.end(),
-              [](const auto& a, const auto& b) { return a.omega < b.omega; });
+    RefineContactLossFolds(model, load, options, has_stability, &response);
   }
   return response;
 }
