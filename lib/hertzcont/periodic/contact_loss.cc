@@ -140,9 +140,7 @@ class HertzOrbits {
       u.head(c.size()) = c;
       return u;
     }
-    Vector u(2);
-    u << linear.SeriesValue(c, 0, 0.0), omega * linear.SeriesValue(c, 0, 0.0, 1);
-    return u;
+    return linear.StateAtPhaseZero(c, omega);
   }
   // Matches the discretisation to a vector (HB's H follows its size; its samples are the
   // point's discretisation, or 0: samples_per_harmonic's).

@@ -176,24 +176,6 @@ ContinuationOptions ShootingContinuation(ContinuationOptions c, const ShootingOp
   return c;
 }
 
-// (q, q') at phase zero of a harmonic balance orbit (c0, a1, b1, ... per degree of freedom, in
-// harmonics of omega): shooting's unknowns.
-Vector StateAtPhaseZero(const Vector& harmonics, int n, double omega) {
-  const int m = static_cast<int>(harmonics.size()) / n;
-  Vector x(2 * n);
-  for (int d = 0; d < n; ++d) {
-    const double* row = harmonics.data() + static_cast<ptrdiff_t>(d) * m;
-    double q = row[0], v = 0.0;
-    for (int k = 1; 2 * k < m; ++k) {
-      q += row[2 * k - 1];
-      v += k * omega * row[2 * k];
-    }
-    x[d] = q;
-    x[n + d] = v;
-  }
-  return x;
-}
-
 // A harmonic balance fold whose orbit loses contact, located again by shooting: a branch from
 // `before` (the curve's point before the fold, on the side where the branch lies) towards the
 // fold, stopped at its first fold. Either branch through the fold leads there, so the
@@ -202,7 +184,7 @@ Vector StateAtPhaseZero(const Vector& harmonics, int n, double omega) {
 // where shooting locates none in it.
 bool RefineFoldByShooting(const Oscillator& model, const HarmonicLoad& load,
                           const FrequencyResponseOptions& options, bool stability,
-                          const ResponsePoint& before, ResponseEvent* fold) {
+                          HarmonicBalance& hb, const ResponsePoint& before, ResponseEvent* fold) {
   constexpr double kWindow = 0.01;
   ShootingOptions shooting_options = options.shooting;
   shooting_options.stability_monitor = false;  // the fold's multipliers come at the end
@@ -214,8 +196,9 @@ bool RefineFoldByShooting(const Oscillator& model, const HarmonicLoad& load,
   c.direction = fold->omega >= before.omega ? +1 : -1;
   c.stop_after_folds = 1;
   c.max_points = std::min(c.max_points, 200);
-  const Branch branch = Continue(
-      problem, StateAtPhaseZero(before.harmonics, model.num_dofs(), before.omega), before.omega, c);
+  hb.SetHarmonics((static_cast<int>(before.harmonics.size()) / model.num_dofs() - 1) / 2);
+  const Branch branch =
+      Continue(problem, hb.StateAtPhaseZero(before.harmonics, before.omega), before.omega, c);
   const auto found = std::find_if(branch.events.begin(), branch.events.end(),
                                   [](const Event& e) { return e.type == EventType::kFold; });
   if (found == branch.events.end() || !found->located) return false;
@@ -236,7 +219,7 @@ bool RefineFoldByShooting(const Oscillator& model, const HarmonicLoad& load,
 // (FrequencyResponseOptions::refine_folds_by_shooting), in both the events and the folds.
 void RefineContactLossFolds(const Oscillator& model, const HarmonicLoad& load,
                             const FrequencyResponseOptions& options, bool stability,
-                            FrequencyResponse* response) {
+                            HarmonicBalance& hb, FrequencyResponse* response) {
   for (ResponseEvent& e : response->events) {
     const size_t a = static_cast<size_t>(e.after_point);
     if (e.type != "fold" || e.orbit.min_gap > 0.0 || e.after_point < 0 ||
@@ -259,7 +242,8 @@ void RefineContactLossFolds(const Oscillator& model, const HarmonicLoad& load,
       --start;
     }
     ResponseEvent refined = e;
-    if (!RefineFoldByShooting(model, load, options, stability, response->points[start], &refined)) {
+    if (!RefineFoldByShooting(model, load, options, stability, hb, response->points[start],
+                              &refined)) {
       continue;
     }
     // Harmonic balance's nearest fold must be this one, or shooting found another.
@@ -344,11 +328,7 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
     const HarmonicBalance linear(model, load);
     const Vector guess = linear.LinearGuess(q_static, omega_start);
     const int n = model.num_dofs();
-    Vector u0(2 * n);
-    for (int d = 0; d < n; ++d) {
-      u0[d] = linear.SeriesValue(guess, d, 0.0);
-      u0[n + d] = omega_start * linear.SeriesValue(guess, d, 0.0, 1);
-    }
+    const Vector u0 = linear.StateAtPhaseZero(guess, omega_start);
     const ContinuationOptions c = ShootingContinuation(continuation, shooting_options);
     Branch branch;
     if (options.shooting_segments > 1) {
@@ -397,7 +377,7 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
   };
   AssembleEvents(branch, summarize, multipliers, &response);
   if (options.refine_folds_by_shooting && hb_options.subharmonic == 1) {
-    RefineContactLossFolds(model, load, options, has_stability, &response);
+    RefineContactLossFolds(model, load, options, has_stability, problem, &response);
   }
   return response;
 }

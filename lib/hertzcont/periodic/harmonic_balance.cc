@@ -594,6 +594,16 @@ bool NearestHillExponents(const Matrix& d0, const Matrix& d1, const Matrix& d2, 
 
 }  // namespace
 
+Vector HarmonicBalance::StateAtPhaseZero(const Vector& u, double omega) const {
+  Vector x(2 * n_);
+  for (int d = 0; d < n_; ++d) {
+    x[d] = SeriesValue(u, d, 0.0);
+    // dq/dtau = (omega / subharmonic) dq/dphi: the series is in harmonics of that frequency.
+    x[n_ + d] = omega / options_.subharmonic * SeriesValue(u, d, 0.0, 1);
+  }
+  return x;
+}
+
 double HarmonicBalance::SeriesValue(const Vector& u, int dof, double phi, int derivative) const {
   const int m = 2 * harmonics_ + 1;
   const double* c = u.data() + dof * m;

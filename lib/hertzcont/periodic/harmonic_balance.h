@@ -159,6 +159,9 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   double AliasEstimate(const Vector& u, double omega, int harmonics, int samples) const;
   /// q[dof] and its phi-derivatives at phase phi from the series.
   double SeriesValue(const Vector& u, int dof, double phi, int derivative = 0) const;
+  /// The state (q, q') at tau = 0 of the orbit u (at the current H) under frequency omega:
+  /// shooting's unknowns.
+  Vector StateAtPhaseZero(const Vector& u, double omega) const;
 
  private:
   struct Work;
