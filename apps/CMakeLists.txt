@@ -30,6 +30,9 @@ if(HERTZCONT_STATIC_CLI AND NOT HERTZCONT_SANITIZE)
   endforeach()
   list(REMOVE_ITEM HERTZCONT_CLI_ARCHIVES ${HERTZCONT_ARCHIVE_c})  # -static brings libc
 endif()
+# bench/ links its FFTW start-up process as this CLI is linked, to measure the same start-up.
+set(HERTZCONT_CLI_STATIC ${HERTZCONT_CLI_STATIC} PARENT_SCOPE)
+set(HERTZCONT_CLI_ARCHIVES ${HERTZCONT_CLI_ARCHIVES} PARENT_SCOPE)
 if(HERTZCONT_CLI_STATIC)
   # The library's own usage requirements name the shared SUNDIALS and FFTW: link its archive
   # and the static dependencies by hand instead.

@@ -154,6 +154,18 @@ void BM_EmptyProcess(benchmark::State& state) {
 }
 BENCHMARK(BM_EmptyProcess)->Unit(benchmark::kMillisecond);
 
+// The floor that FFTW puts under BM_JumpsProcess: a process that only starts FFTW as a `jumps`
+// run does (bench/fftw_start.cc: the embedded wisdom imported, its three sample counts
+// planned and run once), linked as the CLI is.
+void BM_FftwStartProcess(benchmark::State& state) {
+  char arg0[] = HERTZCONT_FFTW_START;
+  char* argv[] = {arg0, nullptr};
+  for (auto _ : state) {
+    if (!RunProgram(arg0, argv)) state.SkipWithError("the FFTW start-up process failed");
+  }
+}
+BENCHMARK(BM_FftwStartProcess)->Unit(benchmark::kMillisecond);
+
 // Planning the three sizes a `jumps` process plans (N = 64, 32, 128), as a fresh process
 // would: from no wisdom, and from the library's embedded wisdom (its small part, which holds
 // those sizes, imported again each time). FFTW's planner itself, made once per process
