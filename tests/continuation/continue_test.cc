@@ -368,6 +368,37 @@ TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
   EXPECT_NEAR(folds[1], 0.983393310361, 1e-9);
 }
 
+TEST(Continue, DecoupledFactorisationsKeepTheTangentsAndFoldsExact) {
+  // Harmonic balance at H = 32 (65 unknowns): the factorisations keep harmonics 0..12
+  // coupled and reduce the rest to their own 2 x 2 blocks (coupled_harmonics), so every
+  // tangent is that approximate null vector refined with the exact Jacobian. Each must still
+  // be the fresh null vector (full-pivot LU, as above) to the refinement's tolerance, with
+  // its fold sign; the folds must be where the fully coupled run finds them (both stop at a
+  // tangent component below fold_tangent_tolerance, 1e-12: measured 1e-15 apart), and the
+  // orientation may not flip anywhere (no branch point on this curve).
+  const HertzContact model(0.005);
+  HarmonicBalanceOptions options = FixedSixteenHarmonics();
+  options.harmonics = 32;
+  HarmonicBalance decoupled(model, HertzContact::Load(0.013, 0.0), options);
+  ASSERT_EQ(decoupled.coupled_unknowns(0.95), 25);
+  const Branch branch = BenchmarkCurve(decoupled);
+  ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
+      << branch.summary.BriefReport();
+  EXPECT_LT(LargestTangentError(decoupled, branch), 1e-5);
+  options.coupled_harmonics = 0;
+  HarmonicBalance coupled(model, HertzContact::Load(0.013, 0.0), options);
+  ASSERT_EQ(coupled.coupled_unknowns(0.95), coupled.num_unknowns());
+  const Branch reference = BenchmarkCurve(coupled);
+  const std::vector<double> folds = SortedFolds(branch), expected = SortedFolds(reference);
+  ASSERT_EQ(folds.size(), 2u);
+  ASSERT_EQ(expected.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) EXPECT_NEAR(folds[i], expected[i], 1e-12);
+  for (const Event& e : branch.events) EXPECT_EQ(e.type, EventType::kFold);
+  for (const BranchPoint& p : branch.points) {
+    EXPECT_EQ(p.orientation, branch.points.front().orientation) << p.lambda;
+  }
+}
+
 // Harmonic balance whose WouldAdapt hint is always wrong: every point would be refined, none
 // is (Adapt keeps the discretisation).
 class WronglyHinted final : public ContinuationProblem {

@@ -227,6 +227,39 @@ TEST(FrequencyResponse, ChordStepsLocateTheSameFoldsAsNewton) {
       << chord.BriefReport() << "\n" << newton.BriefReport();
 }
 
+TEST(FrequencyResponse, DecoupledFactorisationsTraceTheSameImpactingCurve) {
+  // The paper's rig down its resonant branch into contact loss (H = 128 beyond the grazing
+  // point) with every harmonic coupled in the factorisations, and with the default (those
+  // above 12 reduced to their own 2 x 2 blocks). Only the Newton and tangent iterations
+  // differ: the residuals are the same discretisation's, so the grazing orbit is the same
+  // root, located to event_tolerance (1e-10) in either run, and the landing on omega_min the
+  // same orbit, to the corrector's tolerance (1e-9). Measured: 3e-14 and 2e-13 apart (H = 100
+  // at the landing), with 120 evaluations against 118 and a third of the time.
+  FrequencyResponseOptions options;
+  options.stability = false;
+  options.from_above = true;  // the resonant branch, which loses contact below omega = 0.957
+  options.omega_min = 0.94;
+  options.omega_max = 1.1;
+  const double sigma = 0.018 * std::sqrt(2.0), zeta = 0.008633336003;
+  const FrequencyResponse decoupled = HertzFrequencyResponse(sigma, zeta, options);
+  options.harmonic_balance.coupled_harmonics = 0;
+  const FrequencyResponse coupled = HertzFrequencyResponse(sigma, zeta, options);
+  ASSERT_TRUE(decoupled.ok()) << decoupled.BriefReport();
+  ASSERT_TRUE(coupled.ok()) << coupled.BriefReport();
+  ASSERT_EQ(decoupled.grazing.size(), 1u) << decoupled.BriefReport();
+  ASSERT_EQ(coupled.grazing.size(), 1u) << coupled.BriefReport();
+  EXPECT_NEAR(decoupled.grazing[0].omega, coupled.grazing[0].omega, 2e-10);
+  const ResponsePoint& a = decoupled.points.back();
+  const ResponsePoint& b = coupled.points.back();
+  EXPECT_EQ(a.omega, options.omega_min);
+  EXPECT_EQ(b.omega, options.omega_min);
+  EXPECT_GT(a.orbit.harmonics, 3 * 12);  // decoupled for real
+  EXPECT_EQ(a.orbit.harmonics, b.orbit.harmonics);
+  EXPECT_NEAR(a.orbit.eta_min, b.orbit.eta_min, 1e-9);
+  EXPECT_NEAR(a.orbit.eta_max, b.orbit.eta_max, 1e-9);
+  EXPECT_NEAR(a.orbit.ft_rms, b.orbit.ft_rms, 1e-9);
+}
+
 TEST(FrequencyResponse, SharedFftPlansGiveTheSameCurve) {
   // Plans from a cache only execute elsewhere: every point the same, bit for bit, and the
   // second curve plans nothing new.

@@ -111,6 +111,42 @@ TEST(HarmonicBalanceOptions, DefaultsAreValid) {
   EXPECT_NE(why.find("samples_per_harmonic = 2"), std::string::npos);
 }
 
+TEST(HarmonicBalance, DecouplesOnlyHarmonicsFarAboveTheirResonance) {
+  // coupled_harmonics = 12: above harmonic 12 and above 4 / omega (where |1 - k^2 omega^2|
+  // >= 15, far above the force's coupling) the factorisations keep each harmonic's own block.
+  const HertzContact model(0.005);
+  HarmonicBalanceOptions options;
+  options.harmonics = 20;
+  options.adaptive = false;
+  const HarmonicBalance hb(model, HertzContact::Load(0.013, 0.0), options);
+  EXPECT_EQ(hb.coupled_unknowns(1.0), 25);
+  EXPECT_EQ(hb.coupled_unknowns(0.25), 33);                // 4 / omega = 16 harmonics kept
+  EXPECT_EQ(hb.coupled_unknowns(0.2), hb.num_unknowns());  // 20: all of them
+  options.harmonics = 12;
+  EXPECT_EQ(HarmonicBalance(model, HertzContact::Load(0.013, 0.0), options).coupled_unknowns(1.0),
+            25);
+  options.harmonics = 20;
+  options.coupled_harmonics = 0;
+  EXPECT_EQ(HarmonicBalance(model, HertzContact::Load(0.013, 0.0), options).coupled_unknowns(1.0),
+            41);
+  // A 1:2 subharmonic's series is in omega / 2: at omega = 2 the guard asks for 4.
+  options.coupled_harmonics = 12;
+  options.subharmonic = 2;
+  EXPECT_EQ(HarmonicBalance(model, HertzContact::Load(0.013, 0.0), options).coupled_unknowns(2.0),
+            25);
+  // Two dofs: their harmonics interleave by dof, not in the trailing pairs: nothing decoupled.
+  const TwoMassChain chain;
+  options.subharmonic = 1;
+  const HarmonicBalance two(
+      chain, HarmonicLoad{Vector::Zero(2), (Vector(2) << 0.1, 0.0).finished(), 0.0}, options);
+  EXPECT_EQ(two.coupled_unknowns(1.0), two.num_unknowns());
+  HarmonicBalanceOptions bad;
+  bad.coupled_harmonics = -1;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("coupled_harmonics = -1"), std::string::npos) << why;
+}
+
 // Amplitudes of the Hertz force's harmonics (closed contact, without damping) on the orbit
 // u by the trapezoidal rule on 4096 phases, spectrally exact for this analytic force and
 // independent of the AFT's transforms.

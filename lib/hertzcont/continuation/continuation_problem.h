@@ -38,6 +38,14 @@ class ContinuationProblem {
   /// absolute.
   virtual double ToleranceScale(const Eigen::Ref<const Vector>& /*u*/) const { return 1.0; }
 
+  /// How many leading unknowns the driver's factorisations keep coupled at lambda; the rest come
+  /// in pairs whose Jacobian rows are dominated by their own 2 x 2 block (harmonic balance's
+  /// high harmonics: 1 - k^2 omega^2 on the diagonal). A factorisation then keeps only those
+  /// blocks and the lambda column in their rows and costs what the leading unknowns' does;
+  /// chord steps from it contract as fast, and every tangent is refined with the exact
+  /// Jacobian. num_unknowns() (the default): none decoupled.
+  virtual int coupled_unknowns(double /*lambda*/) const { return num_unknowns(); }
+
   /// Scalar test functions located by the driver where they change sign (e.g. eta_min + 3/2).
   virtual int num_monitors() const { return 0; }
   virtual MonitorKind monitor_kind(int /*i*/) const { return MonitorKind::kOther; }

@@ -44,7 +44,25 @@ struct BorderedSolver {
   // mutable: Eigen 3.4's SparseLU determinant queries are not const.
   mutable Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> sparse;
 
+  // Decoupled (ContinuationProblem::coupled_unknowns): the unknowns from `core` on are taken
+  // in 2 x 2 blocks, their rows reduced to their own block and the lambda column; the blocks
+  // are eliminated and `small` holds the factors of the reduced bordered system of the first
+  // `core` unknowns and lambda. -1: not decoupled.
+  int core = -1;
+  Matrix coupling;          // a's rows of the core, columns of the blocks
+  Vector border_tail;       // the border's entries of the blocks
+  Vector eliminated;        // D^-1 times the lambda column's entries of the blocks (D: the blocks)
+  Vector block_inverses;    // each block's inverse, row-major, four entries per block
+  int blocks_sign = 1;      // of det D
+  double blocks_log = 0.0;  // log |det D|
+  Matrix reduced;
+  Vector reduced_column, reduced_row;
+  mutable Vector tail, reduced_rhs, reduced_x;  // solve()'s scratch
+
+  bool approximate() const { return core >= 0; }
+
   bool compute(const Matrix& m) {
+    core = -1;
     use_sparse = sparse_above > 0 && m.rows() > sparse_above &&
                  static_cast<double>((m.array() != 0.0).count()) <
                      sparse_density * static_cast<double>(m.size());
@@ -61,9 +79,16 @@ struct BorderedSolver {
   // [a column; row^T]: straight into the small LU's buffer where that path serves (and the
   // sparse test does not apply), else assembled in *bordered first (sized here: the small
   // path never needs it).
-  bool ComputeBordered(const Matrix& a, const Vector& column, const Vector& row, Matrix* bordered) {
+  bool ComputeBordered(const Matrix& a, const Vector& column, const Vector& row, Matrix* bordered,
+                       int coupled) {
     const int size = static_cast<int>(a.rows()) + 1;
-    if (size <= kSmallLuMax && !(sparse_above > 0 && size > sparse_above)) {
+    const bool sparse_asked = sparse_above > 0 && size > sparse_above;
+    if (coupled >= 0 && coupled + 1 < size && coupled + 1 <= kSmallLuMax && !sparse_asked &&
+        (size - 1 - coupled) % 2 == 0) {
+      return ComputeDecoupled(a, column, row, coupled);
+    }
+    core = -1;
+    if (size <= kSmallLuMax && !sparse_asked) {
       use_sparse = false;
       use_small = true;
       return small.ComputeBordered(a, column, row);
@@ -75,9 +100,66 @@ struct BorderedSolver {
     bordered->row(n) = row.transpose();
     return compute(*bordered);
   }
+  // With the blocks' rows [0 D c_B] (their coupling to the core dropped), their unknowns are
+  // x_B = D^-1 (r_B - c_B x_lambda), and the core's and lambda's solve the Schur complement
+  // [A_CC, c_C - A_CB W; t_C^T, t_lambda - t_B . W], W = D^-1 c_B; det = det D x its det.
+  bool ComputeDecoupled(const Matrix& a, const Vector& column, const Vector& row, int coupled) {
+    const int n = static_cast<int>(a.rows()), m = n - coupled;
+    core = coupled;
+    block_inverses.resize(2 * m);
+    eliminated.resize(m);
+    blocks_sign = 1;
+    blocks_log = 0.0;
+    for (int i = 0; i < m; i += 2) {
+      const int r = coupled + i;
+      const double p = a(r, r), q = a(r, r + 1), s = a(r + 1, r), v = a(r + 1, r + 1);
+      const double det = p * v - q * s;
+      if (!(det != 0.0) || !std::isfinite(det)) return false;
+      double* b = block_inverses.data() + 2 * i;
+      b[0] = v / det;
+      b[1] = -q / det;
+      b[2] = -s / det;
+      b[3] = p / det;
+      if (det < 0.0) blocks_sign = -blocks_sign;
+      blocks_log += std::log(std::abs(det));
+      eliminated[i] = b[0] * column[r] + b[1] * column[r + 1];
+      eliminated[i + 1] = b[2] * column[r] + b[3] * column[r + 1];
+    }
+    coupling = a.block(0, coupled, coupled, m);
+    border_tail = row.segment(coupled, m);
+    reduced = a.topLeftCorner(coupled, coupled);
+    reduced_column.resize(coupled);
+    reduced_column.noalias() = column.head(coupled) - coupling * eliminated;
+    reduced_row.resize(coupled + 1);
+    reduced_row.head(coupled) = row.head(coupled);
+    reduced_row[coupled] = row[n] - border_tail.dot(eliminated);
+    use_sparse = false;
+    use_small = true;
+    return small.ComputeBordered(reduced, reduced_column, reduced_row);
+  }
+  void SolveDecoupled(const Vector& rhs, Vector* x) const {
+    const int n = static_cast<int>(rhs.size()) - 1, m = n - core;
+    tail.resize(m);
+    for (int i = 0; i < m; i += 2) {
+      const double* b = block_inverses.data() + 2 * i;
+      const double r0 = rhs[core + i], r1 = rhs[core + i + 1];
+      tail[i] = b[0] * r0 + b[1] * r1;
+      tail[i + 1] = b[2] * r0 + b[3] * r1;
+    }
+    reduced_rhs.resize(core + 1);
+    reduced_rhs.head(core).noalias() = rhs.head(core) - coupling * tail;
+    reduced_rhs[core] = rhs[n] - border_tail.dot(tail);
+    small.solve(reduced_rhs, &reduced_x);
+    x->resize(n + 1);
+    x->head(core) = reduced_x.head(core);
+    x->segment(core, m) = tail - reduced_x[core] * eliminated;
+    (*x)[n] = reduced_x[core];
+  }
   // Into *x (of the right size: the dense paths then allocate nothing).
   void solve(const Vector& rhs, Vector* x) const {
-    if (use_small) {
+    if (core >= 0) {
+      SolveDecoupled(rhs, x);
+    } else if (use_small) {
       small.solve(rhs, x);
     } else if (!use_sparse) {
       x->noalias() = dense.solve(rhs);
@@ -87,6 +169,11 @@ struct BorderedSolver {
   }
   // Sign of the determinant (0 if singular) and, unless log_abs is null, log |det|.
   int Sign(double* log_abs) const {
+    if (core >= 0) {
+      const int sign = small.Sign(log_abs);
+      if (log_abs != nullptr) *log_abs += blocks_log;
+      return sign * blocks_sign;
+    }
     if (use_small) return small.Sign(log_abs);
     if (use_sparse) {
       if (log_abs != nullptr) *log_abs = sparse.logAbsDeterminant();
@@ -193,11 +280,15 @@ bool Evaluate(const ContinuationProblem& problem, Workspace& ws, const Vector& y
 // Evaluates residual and Jacobian at y (unless the workspace already holds them there:
 // `evaluated`) and factorises [F_u F_lambda; border^T] there.
 bool Factorise(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
-               const Vector& border, bool evaluated = false) {
+               const Vector& border, bool evaluated = false, bool exact = false) {
   ws.factored = false;
   if (!evaluated && !Evaluate(problem, ws, y)) return false;
   ++ws.factorisations;
-  if (!ws.lu.ComputeBordered(ws.jacobian, ws.jacobian_lambda, border, &ws.bordered)) return false;
+  const int coupled = exact ? -1 : problem.coupled_unknowns(y[ws.n]);
+  if (!ws.lu.ComputeBordered(ws.jacobian, ws.jacobian_lambda, border, &ws.bordered,
+                             coupled < ws.n ? coupled : -1)) {
+    return false;
+  }
   ws.factored = true;
   ws.border = border;
   ws.null_known = false;
@@ -387,15 +478,17 @@ __attribute__((target_clones("avx2", "default"))) void BorderedProduct(const Mat
 // contract fast returns false, and the caller factorises at y (with the Jacobian evaluated
 // here, when *evaluated). It stops once a correction is below `tolerance` and a thousandth of
 // the tangent's lambda component (whose sign marks folds), or at the rounding floor of
-// A(y) t, where a factorisation at y leaves its tangent.
+// A(y) t, where a factorisation at y leaves its tangent. A decoupled factorisation at y itself
+// (jacobian_at_y: the workspace holds A(y) already) is refined the same way, by about the
+// coupling it dropped per step.
 bool RefinedNullVector(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
-                       double tolerance, Vector* t, bool* evaluated) {
+                       double tolerance, Vector* t, bool* evaluated, bool jacobian_at_y = false) {
   // Contraction demanded of each step, and the largest step still taken as rounding noise
   // once the contraction stalls (a tangent from a factorisation is good to about cond eps).
   constexpr double kContraction = 0.25, kFloor = 1e-11;
   *evaluated = false;
   if (!NullVectorOfFactorisation(ws, t)) return false;
-  if (!Evaluate(problem, ws, y)) return false;
+  if (!jacobian_at_y && !Evaluate(problem, ws, y)) return false;
   *evaluated = true;
   const int n = ws.n;
   double previous = INFINITY;
@@ -426,7 +519,8 @@ bool RefinedNullVector(const ContinuationProblem& problem, Workspace& ws, const 
 // factorisation (many unknowns, or a short drift: the refinement then contracts fast);
 // else a fresh factorisation at y. The orientation then reads the held factorisation's
 // determinant, whose sign changes only at a branch point between the two; a branch point's
-// location, which reads its magnitude, asks for a factorisation at y (determinant_at_y).
+// location, which reads its magnitude, asks for a factorisation at y (determinant_at_y), and
+// an exact one. A decoupled factorisation's null vector is always refined.
 bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
                             const Vector& border, Vector* t, double tolerance,
                             bool determinant_at_y = false) {
@@ -439,16 +533,20 @@ bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, c
   constexpr double kShortDrift = 1e-4;
   // The held factorisation's null vector as it is, when its error (about the drift) also
   // stays below a thousandth of its lambda component, whose sign marks folds.
-  if (ws.factored && ws.drift <= tolerance && NullVectorOfFactorisation(ws, t) &&
+  const bool approximate = ws.factored && ws.lu.approximate();
+  if (!approximate && ws.factored && ws.drift <= tolerance && NullVectorOfFactorisation(ws, t) &&
       ws.drift <= 1e-3 * std::abs((*t)[ws.n])) {
     return true;
   }
   bool evaluated = false;
-  if (!determinant_at_y && ws.factored && (ws.n >= kRefineFrom || ws.drift <= kShortDrift) &&
+  if (!determinant_at_y && ws.factored &&
+      (approximate || ws.n >= kRefineFrom || ws.drift <= kShortDrift) &&
       RefinedNullVector(problem, ws, y, tolerance, t, &evaluated)) {
     return true;
   }
-  return Factorise(problem, ws, y, border, evaluated) && NullVectorOfFactorisation(ws, t);
+  if (!Factorise(problem, ws, y, border, evaluated, /*exact=*/determinant_at_y)) return false;
+  if (!ws.lu.approximate()) return NullVectorOfFactorisation(ws, t);
+  return RefinedNullVector(problem, ws, y, tolerance, t, &evaluated, /*jacobian_at_y=*/true);
 }
 
 // Tangent accuracies: at the branch's points, for the predictor, the step control and the
@@ -462,7 +560,11 @@ constexpr double kEventTangentTolerance = 1e-14;
 // Unit tangent at y, oriented so that t . orientation > 0.
 bool Tangent(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
              const Vector& orientation, Vector* t) {
-  return Factorise(problem, ws, y, orientation) && NullVectorOfFactorisation(ws, t);
+  if (!Factorise(problem, ws, y, orientation)) return false;
+  if (!ws.lu.approximate()) return NullVectorOfFactorisation(ws, t);
+  bool evaluated = false;
+  return RefinedNullVector(problem, ws, y, kEventTangentTolerance, t, &evaluated,
+                           /*jacobian_at_y=*/true);
 }
 
 // Radians between two unit vectors.

@@ -119,6 +119,8 @@ bool HarmonicBalanceOptions::IsValid(std::string* why) const {
                          path_truncation_tolerance < 1e-2),
                     "path_truncation_tolerance", path_truncation_tolerance,
                     "be 0 or lie in [truncation_tolerance, 1e-2)", why) &&
+         CheckField(coupled_harmonics >= 0, "coupled_harmonics", coupled_harmonics, "be >= 0",
+                    why) &&
          CheckField(hill_harmonics >= 0, "hill_harmonics", hill_harmonics, "be >= 0", why) &&
          CheckField(subharmonic >= 1 && subharmonic <= 16 &&
                         subharmonic <= std::min(min_harmonics, harmonics),
@@ -923,6 +925,17 @@ double HarmonicBalance::AliasEstimate(const Vector& u, double omega, int harmoni
     estimate = std::max(estimate, value);
   }
   return std::isfinite(estimate) ? estimate : INFINITY;
+}
+
+int HarmonicBalance::coupled_unknowns(double lambda) const {
+  if (n_ != 1 || options_.coupled_harmonics == 0) return num_unknowns();
+  // Harmonic k's diagonal is about 1 - (k omega / subharmonic)^2: decoupled only where that
+  // is at least 15 in magnitude, far above the force's coupling (dF/deta's harmonics, O(1)).
+  const double base = OmegaAt(lambda) / options_.subharmonic;
+  const double guard = base > 0.0 ? std::ceil(4.0 / base) : INFINITY;
+  const double kept = std::max(static_cast<double>(options_.coupled_harmonics), guard);
+  if (!(kept < harmonics_)) return num_unknowns();
+  return 2 * static_cast<int>(kept) + 1;
 }
 
 bool HarmonicBalance::Adapt(const Vector& u, double lambda, AdaptPurpose purpose) {

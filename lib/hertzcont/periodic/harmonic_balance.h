@@ -54,6 +54,13 @@ struct HarmonicBalanceOptions {
   /// (folds, grazing, ...) are still refined to truncation_tolerance, but the path to them
   /// runs at fewer harmonics. `hertzcont jumps` traces at 100 x its tolerance.
   double path_truncation_tolerance{0.0};
+  /// Harmonics whose Jacobian coupling the continuation's factorisations keep, one dof only
+  /// (0: all). Above them, and above 4 / omega (where 1 - k^2 omega^2 stays far from zero),
+  /// each harmonic's rows keep only their own 2 x 2 block (ContinuationProblem::
+  /// coupled_unknowns): a factorisation at H = 20 costs one at H = 12, at H = 128 one at 12.
+  /// Measured on the benchmark curve and on the rig's in contact loss (H = 128): the chord
+  /// steps' contractions are those of the exact factorisation to the printed digit from 6 up.
+  int coupled_harmonics{12};
   /// Harmonics of the Hill matrix for stability (0: no stability monitor). Capped at H.
   int hill_harmonics{24};
   /// How the Hill matrix's exponents are found: the few nearest zero by shift-invert Arnoldi
@@ -108,6 +115,7 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   int num_unknowns() const override { return n_ * (2 * harmonics_ + 1); }
   /// An FFT pair and the force samples, against the O(H^2) Jacobian fill and O(H^3) LU.
   bool CheapResidual() const override { return true; }
+  int coupled_unknowns(double lambda) const override;
   bool Evaluate(const Vector& u, double lambda, Vector* residual, Matrix* jacobian_u,
                 Vector* jacobian_lambda) const override;
 
