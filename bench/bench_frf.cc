@@ -115,6 +115,28 @@ void BM_FrfCurveWithDenseStability(benchmark::State& state) {
 }
 BENCHMARK(BM_FrfCurveWithDenseStability)->Unit(benchmark::kMillisecond);
 
+// The paper's rig (sigma = 0.018 sqrt 2, zeta = 0.00863; SPEC.md's embedded default) by
+// harmonic balance alone, through its contact loss (H = 128 there): its factorisations with
+// every harmonic coupled (coupled_harmonics 0, the baseline) and with the default 12.
+void BM_RigCurveByHarmonicBalance(benchmark::State& state) {
+  FrequencyResponseOptions options = CurveOptions(1e-9, false);
+  options.harmonic_balance.coupled_harmonics = static_cast<int>(state.range(0));
+  const double sigma = 0.018 * std::sqrt(2.0), zeta = 0.008633336003;
+  const FrequencyResponse check = HertzFrequencyResponse(sigma, zeta, options);
+  if (!check.ok() || check.folds.size() != 2) state.SkipWithError("the rig's curve failed");
+  for (auto _ : state) {
+    FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options);
+    benchmark::DoNotOptimize(r.folds.data());
+  }
+  state.counters["evaluations"] = check.summary.evaluations;
+  state.counters["factorisations"] = check.summary.factorisations;
+}
+BENCHMARK(BM_RigCurveByHarmonicBalance)
+    ->ArgName("coupled_harmonics")
+    ->Arg(0)
+    ->Arg(12)
+    ->Unit(benchmark::kMillisecond);
+
 // Runs a program to its end with its standard output to /dev/null; false when it failed.
 bool RunProgram(const char* path, char** argv) {
   posix_spawn_file_actions_t actions;
