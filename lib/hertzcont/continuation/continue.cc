@@ -83,9 +83,10 @@ struct BorderedSolver {
                        int coupled) {
     const int size = static_cast<int>(a.rows()) + 1;
     const bool sparse_asked = sparse_above > 0 && size > sparse_above;
+    // A singular block or reduced system (not met so far) falls back to the whole matrix.
     if (coupled >= 0 && coupled + 1 < size && coupled + 1 <= kSmallLuMax && !sparse_asked &&
-        (size - 1 - coupled) % 2 == 0) {
-      return ComputeDecoupled(a, column, row, coupled);
+        (size - 1 - coupled) % 2 == 0 && ComputeDecoupled(a, column, row, coupled)) {
+      return true;
     }
     core = -1;
     if (size <= kSmallLuMax && !sparse_asked) {
