@@ -55,7 +55,6 @@ struct BorderedSolver {
   Vector block_inverses;    // each block's inverse, row-major, four entries per block
   int blocks_sign = 1;      // of det D
   double blocks_log = 0.0;  // log |det D|
-  Matrix reduced;
   Vector reduced_column, reduced_row;
   mutable Vector tail, reduced_rhs, reduced_x;  // solve()'s scratch
 
@@ -128,7 +127,6 @@ struct BorderedSolver {
     }
     coupling = a.block(0, coupled, coupled, m);
     border_tail = row.segment(coupled, m);
-    reduced = a.topLeftCorner(coupled, coupled);
     reduced_column.resize(coupled);
     reduced_column.noalias() = column.head(coupled) - coupling * eliminated;
     reduced_row.resize(coupled + 1);
@@ -136,7 +134,7 @@ struct BorderedSolver {
     reduced_row[coupled] = row[n] - border_tail.dot(eliminated);
     use_sparse = false;
     use_small = true;
-    return small.ComputeBordered(reduced, reduced_column, reduced_row);
+    return small.ComputeBordered(a.topLeftCorner(coupled, coupled), reduced_column, reduced_row);
   }
   void SolveDecoupled(const Vector& rhs, Vector* x) const {
     const int n = static_cast<int>(rhs.size()) - 1, m = n - core;

@@ -50,13 +50,15 @@ bool SmallLu::compute(const Matrix& a) {
 
 // The copy from a straight into the padded columns: assembling the bordered matrix first had
 // copied every entry twice (2-3 % of the benchmark curve's instructions).
-bool SmallLu::ComputeBordered(const Matrix& a, const Vector& column, const Vector& row) {
+bool SmallLu::ComputeBordered(const Eigen::Ref<const Matrix, 0, Eigen::OuterStride<>>& a,
+                              const Vector& column, const Vector& row) {
   const int inner = static_cast<int>(a.rows());
   Shape(inner + 1);
   double* m = Factors();
   for (int j = 0; j <= inner; ++j) {
     double* target = m + static_cast<ptrdiff_t>(j) * ld_;
-    const double* source = j < inner ? a.data() + static_cast<ptrdiff_t>(j) * inner : column.data();
+    const double* source =
+        j < inner ? a.data() + static_cast<ptrdiff_t>(j) * a.outerStride() : column.data();
     std::memcpy(target, source, sizeof(double) * static_cast<size_t>(inner));
     target[inner] = row[j];
     for (int i = inner + 1; i < ld_; ++i) target[i] = 0.0;

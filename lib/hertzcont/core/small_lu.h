@@ -15,8 +15,9 @@ class SmallLu {
   /// factors are then unusable).
   bool compute(const Matrix& a);
   /// Factorises the bordered matrix [a column; row^T] (row with a.rows() + 1 entries) as
-  /// compute() would, without assembling it first.
-  bool ComputeBordered(const Matrix& a, const Vector& column, const Vector& row);
+  /// compute() would, without assembling it first. `a` may be a block of a larger matrix.
+  bool ComputeBordered(const Eigen::Ref<const Matrix, 0, Eigen::OuterStride<>>& a,
+                       const Vector& column, const Vector& row);
   /// x = a^-1 b, into *x (which may be b itself). It works in the object's scratch: one
   /// solve at a time per object.
   void solve(const Vector& b, Vector* x) const;

@@ -196,7 +196,9 @@ bool RefineFoldByShooting(const Oscillator& model, const HarmonicLoad& load,
   c.direction = fold->omega >= before.omega ? +1 : -1;
   c.stop_after_folds = 1;
   c.max_points = std::min(c.max_points, 200);
-  hb.SetHarmonics((static_cast<int>(before.harmonics.size()) / model.num_dofs() - 1) / 2);
+  // The point's own discretisation: plans already made, none for a sample count unused.
+  hb.SetHarmonics((static_cast<int>(before.harmonics.size()) / model.num_dofs() - 1) / 2,
+                  before.orbit.samples);
   const Branch branch =
       Continue(problem, hb.StateAtPhaseZero(before.harmonics, before.omega), before.omega, c);
   const auto found = std::find_if(branch.events.begin(), branch.events.end(),
