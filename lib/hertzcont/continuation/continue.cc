@@ -53,8 +53,7 @@ struct BorderedSolver {
   Vector border_tail;       // the border's entries of the blocks
   Vector eliminated;        // D^-1 times the lambda column's entries of the blocks (D: the blocks)
   Vector block_inverses;    // each block's inverse, row-major, four entries per block
-  int blocks_sign = 1;      // of det D
-  double blocks_log = 0.0;  // log |det D|
+  int blocks_sign = 1;      // of det D (its log-magnitude only when asked: branch points)
   Vector reduced_column, reduced_row;
   mutable Vector tail, reduced_rhs, reduced_x;  // solve()'s scratch
 
@@ -109,7 +108,6 @@ struct BorderedSolver {
     block_inverses.resize(2 * m);
     eliminated.resize(m);
     blocks_sign = 1;
-    blocks_log = 0.0;
     for (int i = 0; i < m; i += 2) {
       const int r = coupled + i;
       const double p = a(r, r), q = a(r, r + 1), s = a(r + 1, r), v = a(r + 1, r + 1);
@@ -121,7 +119,6 @@ struct BorderedSolver {
       b[2] = -s / det;
       b[3] = p / det;
       if (det < 0.0) blocks_sign = -blocks_sign;
-      blocks_log += std::log(std::abs(det));
       eliminated[i] = b[0] * column[r] + b[1] * column[r + 1];
       eliminated[i + 1] = b[2] * column[r] + b[3] * column[r + 1];
     }
@@ -170,7 +167,11 @@ struct BorderedSolver {
   int Sign(double* log_abs) const {
     if (core >= 0) {
       const int sign = small.Sign(log_abs);
-      if (log_abs != nullptr) *log_abs += blocks_log;
+      for (size_t i = 0; log_abs != nullptr && i < static_cast<size_t>(block_inverses.size());
+           i += 4) {
+        const double* b = block_inverses.data() + i;
+        *log_abs -= std::log(std::abs(b[0] * b[3] - b[1] * b[2]));  // det D_i = 1 / det D_i^-1
+      }
       return sign * blocks_sign;
     }
     if (use_small) return small.Sign(log_abs);
