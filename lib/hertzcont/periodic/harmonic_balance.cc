@@ -521,6 +521,45 @@ void SeriesJet(const double* c, int harmonics, double phi, double jet[3]) {
   jet[2] = d2;
 }
 
+// y <- (A^-1)^steps y, normalised after each step, for A upper Hessenberg (overwritten by its
+// factors): Gaussian elimination with pivoting between adjacent rows, O(m^2) where a general
+// LU (Eigen's complex PartialPivLU) had cost more than the eigenvectors it replaced. A pivot
+// below `floor` (A singular to rounding: the shift is an eigenvalue) is set to `floor`, as
+// inverse iteration wants. False on a non-finite result.
+bool HessenbergInverseIteration(Eigen::MatrixXcd* a, int steps, double floor, Eigen::VectorXcd* y) {
+  Eigen::MatrixXcd& h = *a;
+  const Eigen::Index m = h.rows();
+  std::vector<bool> swapped(static_cast<size_t>(m), false);
+  std::vector<std::complex<double>> multiplier(static_cast<size_t>(m), 0.0);
+  for (Eigen::Index k = 0; k + 1 < m; ++k) {
+    if (std::abs(h(k + 1, k)) > std::abs(h(k, k))) {
+      for (Eigen::Index j = k; j < m; ++j) std::swap(h(k, j), h(k + 1, j));
+      swapped[static_cast<size_t>(k)] = true;
+    }
+    if (std::abs(h(k, k)) < floor) h(k, k) = floor;
+    const std::complex<double> l = h(k + 1, k) / h(k, k);
+    multiplier[static_cast<size_t>(k)] = l;
+    for (Eigen::Index j = k + 1; j < m; ++j) h(k + 1, j) -= l * h(k, j);
+  }
+  if (std::abs(h(m - 1, m - 1)) < floor) h(m - 1, m - 1) = floor;
+  Eigen::VectorXcd& x = *y;
+  for (int step = 0; step < steps; ++step) {
+    for (Eigen::Index k = 0; k + 1 < m; ++k) {
+      if (swapped[static_cast<size_t>(k)]) std::swap(x[k], x[k + 1]);
+      x[k + 1] -= multiplier[static_cast<size_t>(k)] * x[k];
+    }
+    for (Eigen::Index i = m - 1; i >= 0; --i) {
+      std::complex<double> sum = x[i];
+      for (Eigen::Index j = i + 1; j < m; ++j) sum -= h(i, j) * x[j];
+      x[i] = sum / h(i, i);
+    }
+    const double norm = x.norm();
+    if (!std::isfinite(norm) || norm == 0.0) return false;
+    x /= norm;
+  }
+  return true;
+}
+
 // The `count` eigenvalues mu of the quadratic problem (D0 + mu D1 + mu^2 D2) z = 0 nearest a
 // real shift sigma, by Arnoldi on the shift-inverted companion operator: with
 // P = D0 + sigma D1 + sigma^2 D2, (C - sigma)^-1 [x; y] = [a; x + sigma a],
@@ -572,18 +611,30 @@ bool NearestHillExponents(const Matrix& d0, const Matrix& d1, const Matrix& d2, 
     }
     v.col(j + 1) = w / h(j + 1, j);
   }
-  const Eigen::EigenSolver<Matrix> eigen(h.topLeftCorner(m, m), true);
+  // Eigenvalues only: the residual test below needs one component of just `count` Ritz
+  // vectors, which inverse iteration gives for O(m^3 / 3) each, while the Schur vectors and
+  // the back-substitution for all m vectors had been half of the Ritz problem's cost.
+  const Matrix hm = h.topLeftCorner(m, m);
+  const Eigen::EigenSolver<Matrix> eigen(hm, /*computeEigenvectors=*/false);
   if (eigen.info() != Eigen::Success) return false;
-  std::vector<std::pair<std::complex<double>, int>> ritz;
-  for (int i = 0; i < m; ++i) ritz.emplace_back(eigen.eigenvalues()[i], i);
+  std::vector<std::complex<double>> ritz(eigen.eigenvalues().begin(), eigen.eigenvalues().end());
   std::sort(ritz.begin(), ritz.end(),
-            [](const auto& x, const auto& y) { return std::abs(x.first) > std::abs(y.first); });
+            [](const auto& x, const auto& y) { return std::abs(x) > std::abs(y); });
   if (static_cast<int>(ritz.size()) < count) return false;
   nearest->clear();
   const double beta = m < krylov ? 0.0 : h(m, m - 1);
+  const double scale = hm.cwiseAbs().maxCoeff();
+  Eigen::MatrixXcd shifted(m, m);
+  Eigen::VectorXcd y(m);
   for (int k = 0; k < count; ++k) {
-    const auto [theta, index] = ritz[static_cast<size_t>(k)];
-    const Eigen::VectorXcd y = eigen.eigenvectors().col(index).normalized();
+    const std::complex<double> theta = ritz[static_cast<size_t>(k)];
+    // The Ritz vector y by two steps of inverse iteration: theta is an eigenvalue of H to
+    // rounding, so from any start each step leaves the other eigenvectors' parts at about eps
+    // over their gaps.
+    shifted = hm.cast<std::complex<double>>();
+    shifted.diagonal().array() -= theta;
+    y.setOnes();
+    if (!HessenbergInverseIteration(&shifted, 2, 1e-15 * scale, &y)) return false;
     // |A x - theta x| = beta |y_m| for the Ritz pair; mu = sigma + 1/theta moves by about
     // that over |theta|^2.
     const double residual = beta * std::abs(y[m - 1]);
