@@ -160,6 +160,7 @@ class ResponseCommandBase : public Command {
     FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, *options, progress);
     if (r.ok() || method_ != "hb" || method_option_->count() > 0 || r.points.empty() ||
         !r.points.back().contact_loss) {
+      NoteTighterIntegrator(r, *options, note);
       return r;
     }
     *note = "harmonic balance stalled at omega = " + Num(r.points.back().omega, 6) +
@@ -168,7 +169,21 @@ class ResponseCommandBase : public Command {
     method_ = "shooting";
     options->method = PeriodicMethod::kShooting;
     options->refine_folds_by_shooting = false;
-    return HertzFrequencyResponse(sigma, zeta, *options, progress);
+    r = HertzFrequencyResponse(sigma, zeta, *options, progress);
+    NoteTighterIntegrator(r, *options, note);
+    return r;
+  }
+
+  // A shooting curve retried at a finer integrator tolerance (FrequencyResponse::
+  // shooting_relative_tolerance) says so: it took longer, and its noise floor is lower.
+  static void NoteTighterIntegrator(const FrequencyResponse& r,
+                                    const FrequencyResponseOptions& options, std::string* note) {
+    if (!(r.shooting_relative_tolerance < options.shooting.integrator.relative_tolerance)) return;
+    const std::string tighter =
+        "shooting retried at integrator rtol = " + Num(r.shooting_relative_tolerance, 3) +
+        " after its corrector failed at the noise of rtol = " +
+        Num(options.shooting.integrator.relative_tolerance, 3);
+    *note = note->empty() ? tighter : *note + "; " + tighter;
   }
 
   // Progress on a terminal: the frequency reached and the points so far.

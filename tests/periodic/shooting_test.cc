@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "hertzcont/continuation/continue.h"
 #include "hertzcont/fourier/harmonic_analyzer.h"
@@ -450,6 +451,75 @@ std::vector<const ResponseEvent*> Doublings(const FrequencyResponse& r) {
     if (e.type == "period-doubling") out.push_back(&e);
   }
   return out;
+}
+
+// The orbits of a light-damped resonance that fly far (eta from -12 to 4 at omega = 0.503):
+// the integrator's error reaches the residual at about 500 rtol, and the inverse Jacobian
+// amplifies it about 100-fold in Newton's steps.
+constexpr double kFarFlightSigma = 0.008, kFarFlightZeta = 0.002;
+
+// Noise of the residual's first component along omega at fixed u: the rms of fourth
+// differences over 21 omegas 2e-6 apart (they cancel the smooth part's cubic; a fourth
+// difference of independent noise has 70 times its variance).
+double ResidualNoise(const Shooting& shooting, const Vector& u, double omega) {
+  std::vector<double> r;
+  for (int k = 0; k < 21; ++k) {
+    Vector residual;
+    EXPECT_TRUE(shooting.Evaluate(u, omega + 2e-6 * k, &residual, nullptr, nullptr));
+    r.push_back(residual[0]);
+  }
+  double sum = 0.0;
+  for (size_t k = 2; k + 2 < r.size(); ++k) {
+    const double d = r[k + 2] - 4.0 * r[k + 1] + 6.0 * r[k] - 4.0 * r[k - 1] + r[k - 2];
+    sum += d * d;
+  }
+  return std::sqrt(sum / static_cast<double>(r.size() - 4) / 70.0);
+}
+
+TEST(Shooting, ResidualNoiseOfFarFlightsShrinksWithTheIntegratorTolerance) {
+  // The premise of FrequencyResponseOf's retry at a finer tolerance. Measured: 5.6e-9 at
+  // rtol 1e-11, 7.3e-10 at 1e-12 (7.6x less), against 1e-9 x |u| for Newton's tolerance.
+  const HertzContact model(kFarFlightZeta);
+  const Vector u = (Vector(2) << -5.744318, 3.602335).finished();
+  double noise[2];
+  for (int i = 0; i < 2; ++i) {
+    ShootingOptions options;
+    options.integrator.relative_tolerance = i == 0 ? 1e-11 : 1e-12;
+    options.integrator.absolute_tolerance = 1e-2 * options.integrator.relative_tolerance;
+    const Shooting shooting(model, HertzContact::Load(kFarFlightSigma, 0.0), options);
+    noise[i] = ResidualNoise(shooting, u, 0.5027814617);
+  }
+  EXPECT_GT(noise[0], 100.0 * 1e-11);
+  EXPECT_LT(noise[1], 0.25 * noise[0]);
+}
+
+TEST(Shooting, ACorrectorFailureAtTheIntegratorsNoiseIsRetriedFiner) {
+  // `hertzcont frf --sigma 0.008 --zeta 0.002 --omega-min 0.5 --omega-max 1.3` (steps up to
+  // 0.1, with stability): at rtol 1e-11 the corrector failed at the smallest step at
+  // omega = 0.50278 on the far-flying branch. Retried at 1e-12 it reaches omega = 0.5.
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.omega_min = 0.5;
+  options.omega_max = 1.3;
+  options.continuation.max_step = 0.1;
+  options.continuation.initial_step = std::min(options.continuation.initial_step, 0.1);
+  const FrequencyResponse r = HertzFrequencyResponse(kFarFlightSigma, kFarFlightZeta, options);
+  ASSERT_TRUE(r.ok()) << r.BriefReport();
+  EXPECT_LE(r.shooting_relative_tolerance, options.shooting.integrator.relative_tolerance);
+  ASSERT_FALSE(r.points.empty());
+  const ResponsePoint& last = r.points.back();
+  EXPECT_LT(last.omega, 0.501);         // within a step of the bound
+  EXPECT_LT(last.orbit.eta_min, -7.0);  // the far-flying branch
+  // Its orbit is periodic to 3e-8 when integrated again at rtol 1e-13 (measured: 3.8e-9): 40
+  // times the residual's noise at rtol 1e-12, where it was solved.
+  ShootingOptions fine;
+  fine.integrator.relative_tolerance = 1e-13;
+  fine.integrator.absolute_tolerance = 1e-15;
+  const HertzContact model(kFarFlightZeta);
+  const Shooting shooting(model, HertzContact::Load(kFarFlightSigma, 0.0), fine);
+  Vector residual;
+  ASSERT_TRUE(shooting.Evaluate(last.harmonics, last.omega, &residual, nullptr, nullptr));
+  EXPECT_LT(residual.norm(), 3e-8);
 }
 
 TEST(Shooting, DefaultStepsDoNotJumpOverTheSubharmonicTongue) {

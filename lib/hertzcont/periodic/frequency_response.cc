@@ -323,28 +323,49 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
   FrequencyResponse response;
 
   if (options.method == PeriodicMethod::kShooting) {
-    ShootingOptions shooting_options = options.shooting;
-    shooting_options.stability_monitor = options.stability;
-    Shooting problem(model, load, shooting_options);
     // Start from the linear response's state at phase zero.
     const HarmonicBalance linear(model, load);
     const Vector guess = linear.LinearGuess(q_static, omega_start);
     const int n = model.num_dofs();
     const Vector u0 = linear.StateAtPhaseZero(guess, omega_start);
-    const ContinuationOptions c = ShootingContinuation(continuation, shooting_options);
-    Branch branch;
-    if (options.shooting_segments > 1) {
-      MultipleShooting multiple(model, load, options.shooting_segments, shooting_options);
-      branch = Continue(multiple, multiple.Spread(u0, omega_start), omega_start, c, observer);
-      // Reported as single shooting's: by the state at the section, the first segment's.
-      for (BranchPoint& p : branch.points) p.u = Vector(p.u.head(2 * n));
-      for (Event& e : branch.events) e.point.u = Vector(e.point.u.head(2 * n));
-    } else {
-      branch = Continue(problem, u0, omega_start, c, observer);
+    ShootingOptions shooting_options = options.shooting;
+    shooting_options.stability_monitor = options.stability;
+    const auto trace = [&](const ShootingOptions& o) {
+      Shooting problem(model, load, o);
+      const ContinuationOptions c = ShootingContinuation(continuation, o);
+      FrequencyResponse traced;
+      traced.shooting_relative_tolerance = o.integrator.relative_tolerance;
+      Branch branch;
+      if (options.shooting_segments > 1) {
+        MultipleShooting multiple(model, load, options.shooting_segments, o);
+        branch = Continue(multiple, multiple.Spread(u0, omega_start), omega_start, c, observer);
+        // Reported as single shooting's: by the state at the section, the first segment's.
+        for (BranchPoint& p : branch.points) p.u = Vector(p.u.head(2 * n));
+        for (Event& e : branch.events) e.point.u = Vector(e.point.u.head(2 * n));
+      } else {
+        branch = Continue(problem, u0, omega_start, c, observer);
+      }
+      traced.summary = branch.summary;
+      AddShootingBranch(model, problem, branch, options.stability, &traced);
+      return traced;
+    };
+    FrequencyResponse traced = trace(shooting_options);
+    // The integrator's noise, amplified by the inverse Jacobian, can exceed Newton's
+    // tolerance where the orbits fly far at light damping (about 500 rtol in the residual and
+    // 100-fold amplification at sigma = 0.008, zeta = 0.002, omega = 0.503: the corrector
+    // failed at the smallest step there). Such a failure is retried once at a tenth of the
+    // integrator's tolerance, under which the noise shrinks about in proportion.
+    constexpr double kFinestRetriedTolerance = 1e-12;
+    const ContinuationTermination t = traced.summary.termination;
+    if ((t == ContinuationTermination::kStepTooSmall || t == ContinuationTermination::kStalled) &&
+        shooting_options.integrator.relative_tolerance >= kFinestRetriedTolerance) {
+      ShootingOptions finer = shooting_options;
+      finer.integrator.relative_tolerance *= 0.1;
+      finer.integrator.absolute_tolerance *= 0.1;
+      FrequencyResponse retried = trace(finer);
+      if (retried.ok() || retried.points.size() > traced.points.size()) traced = std::move(retried);
     }
-    response.summary = branch.summary;
-    AddShootingBranch(model, problem, branch, options.stability, &response);
-    return response;
+    return traced;
   }
 
   HarmonicBalanceOptions hb_options = options.harmonic_balance;

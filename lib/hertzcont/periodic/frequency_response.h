@@ -89,6 +89,9 @@ struct FrequencyResponse {
   std::vector<ResponseEvent> grazing;
   std::vector<ResponseEvent> events;    ///< all of them, along the branch
   ContinuationSummary summary;
+  /// Shooting curves: the integrator's relative tolerance the curve was traced at, options'
+  /// own unless a corrector failure at the integrator's noise made it retry at a tenth of it.
+  double shooting_relative_tolerance{NAN};
 
   bool ok() const { return summary.ok(); }
   std::string BriefReport() const;
