@@ -186,6 +186,26 @@ class ResponseCommandBase : public Command {
     *note = note->empty() ? tighter : *note + "; " + tighter;
   }
 
+  // Passes points on to `next` and stops the run once omega has fallen `run` below the
+  // highest omega reached (a branch that turned down for good, not a small loop).
+  class RunDownStop final : public ContinuationObserver {
+   public:
+    RunDownStop(ContinuationObserver* next, double run) : next_(next), run_(run) {}
+    bool OnPoint(const BranchPoint& p, int index) override {
+      if (next_ != nullptr && !next_->OnPoint(p, index)) return false;
+      top_ = std::max(top_, p.lambda);
+      ran_down_ = p.lambda < top_ - run_;
+      return !ran_down_;
+    }
+    bool ran_down() const { return ran_down_; }
+
+   private:
+    ContinuationObserver* next_;
+    double run_;
+    double top_{-INFINITY};
+    bool ran_down_{false};
+  };
+
   // Progress on a terminal: the frequency reached and the points so far.
   class Progress final : public ContinuationObserver {
    public:
@@ -494,24 +514,46 @@ class JumpsCommand final : public ResponseCommandBase {
     // Far above the contact-loss threshold the bouncing resonance may lean past omega_min
     // without folding back (the period-1 bounce persists at low frequency, its flight growing
     // like T^2). Its jump down then lies below the window; the jump up is the fold of the
-    // small-amplitude branch, found from below.
+    // small-amplitude branch, found from below: the fold after which that branch runs down in
+    // omega for good (it then stops once it has run kRunDown below the highest omega
+    // reached). Superharmonic resonances put loops of folds of their own on that branch, at
+    // omega0 / k for k >= 2, below omega = 1/2 since the contact only softens (at sigma = 0.2,
+    // zeta = 0.005: 0.49395 and 0.49415, before the resonance's 0.87954; at zeta = 0.001 the
+    // loop leans further down than any fixed run). So the branch is traced from above them,
+    // from omega = 0.55, and from omega_min only when it does not fold back from there.
     std::string note;
     if (r.folds.size() < 2 && !r.points.empty() && r.points.back().contact_loss &&
         r.summary.termination == ContinuationTermination::kReachedBoundary) {
-      FrequencyResponseOptions below = options;
-      below.from_above = false;
-      below.stop_after_two_folds = false;
-      below.continuation.stop_after_folds = 1;
-      const FrequencyResponse low = HertzFrequencyResponse(sigma, zeta, below, &progress);
-      if (!low.ok()) throw RunFailed(low, method_ == "shooting", fallback);
+      constexpr double kRunDown = 0.02, kAboveSuperharmonics = 0.55;
       note = "the resonant branch still bounces at omega = " + Num(r.points.back().omega, 6) +
              " (eta_min = " + Num(r.points.back().orbit.eta_min, 6) + ") on leaving [" +
              Num(options.omega_min, 3) + ", " + Num(options.omega_max, 3) +
              "]: its jump down lies below omega_min";
       r.folds.clear();
-      for (ResponseEvent f : low.folds) {
-        f.jump = "up";
-        r.folds.push_back(f);
+      for (const double start :
+           {std::max(options.omega_min, kAboveSuperharmonics), options.omega_min}) {
+        FrequencyResponseOptions below = options;
+        below.omega_min = start;
+        below.from_above = false;
+        below.stop_after_two_folds = false;
+        RunDownStop stop(&progress, kRunDown);
+        const FrequencyResponse low = HertzFrequencyResponse(sigma, zeta, below, &stop);
+        if (!low.ok()) throw RunFailed(low, method_ == "shooting", fallback);
+        const auto top = std::max_element(
+            low.folds.begin(), low.folds.end(),
+            [](const ResponseEvent& a, const ResponseEvent& b) { return a.omega < b.omega; });
+        if (stop.ran_down() && top != low.folds.end()) {
+          r.folds.push_back(*top);
+          r.folds.back().jump = "up";
+          if (start < kAboveSuperharmonics) {
+            note += "; the small-amplitude branch folds back only below omega = " +
+                    Num(kAboveSuperharmonics, 2) + ", where superharmonic resonances lie";
+          }
+          break;
+        }
+        if (start == options.omega_min) {
+          note += "; the small-amplitude branch does not fold back within the window";
+        }
       }
     }
     if (!fallback.empty()) note = note.empty() ? fallback : fallback + "; " + note;

@@ -272,6 +272,34 @@ TEST(Cli, JumpsFarAboveContactLossGivesTheJumpUpAndSaysWhereTheJumpDownIs) {
   }
 }
 
+TEST(Cli, JumpsFarAboveContactLossSkipsTheSuperharmonicLoops) {
+  // sigma = 0.2, zeta = 0.005: the 1:2 superharmonic resonance puts a loop of two folds on
+  // the small-amplitude branch (0.49395 and 0.49415), below the resonance's jump up. The
+  // first fold from omega = 0.4 is that loop's (checked here by harmonic balance, whose
+  // orbits keep contact there); jumps had reported it as the jump up.
+  const Result r = RunCli("jumps --sigma 0.2 --zeta 0.005 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["folds"].size(), 1u);
+  EXPECT_EQ(j["folds"][0]["jump"], "up");
+  hertzcont::FrequencyResponseOptions hb;
+  hb.omega_min = 0.4;
+  hb.omega_max = 1.0;
+  hb.stability = false;
+  hb.continuation.stop_after_folds = 1;
+  const hertzcont::FrequencyResponse loop = hertzcont::HertzFrequencyResponse(0.2, 0.005, hb);
+  ASSERT_EQ(loop.folds.size(), 1u) << loop.BriefReport();
+  EXPECT_LT(loop.folds[0].omega, 0.5);
+  // From above the loop the first fold is the resonance's, where the orbit keeps contact
+  // (eta_min = -1.31) and harmonic balance is exact to its truncation: the same fold as the
+  // CLI's by shooting (measured equal to 12 digits, 0.879544426743; bound 1e-8).
+  hb.omega_min = 0.55;
+  const hertzcont::FrequencyResponse primary = hertzcont::HertzFrequencyResponse(0.2, 0.005, hb);
+  ASSERT_EQ(primary.folds.size(), 1u) << primary.BriefReport();
+  EXPECT_NEAR(j["folds"][0]["omega"].get<double>(), primary.folds[0].omega, 1e-8);
+  EXPECT_GT(j["folds"][0]["eta_min"].get<double>(), -1.5);
+}
+
 TEST(Cli, JumpsLocusMeetsAtTheCusp) {
   const Result r = RunCli("jumps --zeta 0.005 --sigma-min 0.005 --sigma-max 0.012 --json");
   ASSERT_EQ(r.status, 0) << r.err;
