@@ -52,11 +52,11 @@ int Lines(const std::string& s) {
   return lines;
 }
 
-// The first fold up from omega = 0.9 by harmonic balance (stopped there): the jump up of a
-// curve whose small-amplitude branch keeps contact.
-hertzcont::FrequencyResponse FirstFoldFromBelow(double sigma, double zeta) {
+// The first fold up from omega_min (to 1) by harmonic balance (stopped there): the jump up
+// of a curve whose small-amplitude branch keeps contact.
+hertzcont::FrequencyResponse FirstFoldFromBelow(double sigma, double zeta, double omega_min = 0.9) {
   hertzcont::FrequencyResponseOptions hb;
-  hb.omega_min = 0.9;
+  hb.omega_min = omega_min;
   hb.omega_max = 1.0;
   hb.stability = false;
   hb.continuation.stop_after_folds = 1;
@@ -282,19 +282,13 @@ TEST(Cli, JumpsFarAboveContactLossSkipsTheSuperharmonicLoops) {
   const nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["folds"].size(), 1u);
   EXPECT_EQ(j["folds"][0]["jump"], "up");
-  hertzcont::FrequencyResponseOptions hb;
-  hb.omega_min = 0.4;
-  hb.omega_max = 1.0;
-  hb.stability = false;
-  hb.continuation.stop_after_folds = 1;
-  const hertzcont::FrequencyResponse loop = hertzcont::HertzFrequencyResponse(0.2, 0.005, hb);
+  const hertzcont::FrequencyResponse loop = FirstFoldFromBelow(0.2, 0.005, 0.4);
   ASSERT_EQ(loop.folds.size(), 1u) << loop.BriefReport();
   EXPECT_LT(loop.folds[0].omega, 0.5);
   // From above the loop the first fold is the resonance's, where the orbit keeps contact
   // (eta_min = -1.31) and harmonic balance is exact to its truncation: the same fold as the
   // CLI's by shooting (measured equal to 12 digits, 0.879544426743; bound 1e-8).
-  hb.omega_min = 0.55;
-  const hertzcont::FrequencyResponse primary = hertzcont::HertzFrequencyResponse(0.2, 0.005, hb);
+  const hertzcont::FrequencyResponse primary = FirstFoldFromBelow(0.2, 0.005, 0.55);
   ASSERT_EQ(primary.folds.size(), 1u) << primary.BriefReport();
   EXPECT_NEAR(j["folds"][0]["omega"].get<double>(), primary.folds[0].omega, 1e-8);
   EXPECT_GT(j["folds"][0]["eta_min"].get<double>(), -1.5);
