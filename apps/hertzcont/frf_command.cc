@@ -198,6 +198,9 @@ class ResponseCommandBase : public Command {
       return !ran_down_;
     }
     bool ran_down() const { return ran_down_; }
+    std::string StopReason() const override {
+      return ran_down_ ? "omega ran " + Num(run_, 3) + " below the highest reached" : "";
+    }
 
    private:
     ContinuationObserver* next_;

@@ -488,6 +488,31 @@ TEST(Continue, LocatesTheBranchPointOnBothCrossingBranches) {
   }
 }
 
+// Stops once lambda falls below a bound, and says so.
+class StopBelow final : public ContinuationObserver {
+ public:
+  explicit StopBelow(double bound) : bound_(bound) {}
+  bool OnPoint(const BranchPoint& p, int) override { return p.lambda >= bound_; }
+  std::string StopReason() const override { return "lambda below the bound"; }
+
+ private:
+  double bound_;
+};
+
+TEST(Continue, AnObserversStopIsItsOwnTerminationWithItsReason) {
+  Cubic problem;
+  ContinuationOptions options;
+  options.direction = -1;
+  StopBelow stop(0.5);
+  const Branch branch = Continue(problem, Vector::Constant(1, -1.3), 1.0, options, &stop);
+  EXPECT_EQ(branch.summary.termination, ContinuationTermination::kObserverStopped);
+  EXPECT_TRUE(branch.summary.ok());
+  EXPECT_LT(branch.points.back().lambda, 0.5);
+  EXPECT_GE(branch.points[branch.points.size() - 2].lambda, 0.5);
+  EXPECT_NE(branch.summary.BriefReport().find("stopped by its observer"), std::string::npos);
+  EXPECT_NE(branch.summary.BriefReport().find("lambda below the bound"), std::string::npos);
+}
+
 TEST(Continue, DecreasingDirectionAndMaxPoints) {
   Cubic problem;
   ContinuationOptions options;

@@ -37,12 +37,13 @@ struct Event {
 
 enum class ContinuationTermination {
   kNotCalled,
-  kReachedBoundary,   ///< lambda left [lambda_min, lambda_max]: the last point lies on it
+  kReachedBoundary,  ///< lambda left [lambda_min, lambda_max]: the last point lies on it
   kMaxPoints,
-  kStepTooSmall,      ///< the corrector failed even at min_step
+  kStepTooSmall,  ///< the corrector failed even at min_step
   kInitialPointFailed,
-  kFoldsFound,        ///< stop_after_folds folds were located
-  kStalled,           ///< ContinuationOptions::stall_points points at tiny, rejected-first steps
+  kFoldsFound,       ///< stop_after_folds folds were located
+  kStalled,          ///< ContinuationOptions::stall_points points at tiny, rejected-first steps
+  kObserverStopped,  ///< the observer's OnPoint returned false (a caller's own stop rule)
 };
 
 struct ContinuationSummary {
@@ -59,7 +60,8 @@ struct ContinuationSummary {
   bool ok() const {
     return termination == ContinuationTermination::kReachedBoundary ||
            termination == ContinuationTermination::kMaxPoints ||
-           termination == ContinuationTermination::kFoldsFound;
+           termination == ContinuationTermination::kFoldsFound ||
+           termination == ContinuationTermination::kObserverStopped;
   }
   std::string BriefReport() const;
 };
@@ -75,6 +77,8 @@ class ContinuationObserver {
  public:
   virtual ~ContinuationObserver() = default;
   virtual bool OnPoint(const BranchPoint& point, int index) = 0;
+  /// Why OnPoint stopped the run, for the summary's message (empty: no reason given).
+  virtual std::string StopReason() const { return ""; }
 };
 
 }  // namespace hertzcont

@@ -24,6 +24,8 @@ const char* TerminationName(ContinuationTermination t) {
     case ContinuationTermination::kInitialPointFailed: return "initial point did not converge";
     case ContinuationTermination::kFoldsFound: return "found the requested folds";
     case ContinuationTermination::kStalled: return "stalled";
+    case ContinuationTermination::kObserverStopped:
+      return "stopped by its observer";
   }
   return "?";
 }
@@ -1166,7 +1168,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
   branch.points.push_back(MakePoint(problem, y, t, iterations));
   branch.points.back().orientation = Orientation(ws, t);
   if (observer != nullptr && !observer->OnPoint(branch.points.back(), 0)) {
-    return finish(ContinuationTermination::kMaxPoints, "stopped by the observer");
+    return finish(ContinuationTermination::kObserverStopped, observer->StopReason());
   }
 
   double h = LambdaLimitedStep(options, t, options.initial_step);
@@ -1429,7 +1431,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     t = t_new;
     if (observer != nullptr &&
         !observer->OnPoint(branch.points.back(), static_cast<int>(branch.points.size()) - 1)) {
-      return finish(ContinuationTermination::kMaxPoints, "stopped by the observer");
+      return finish(ContinuationTermination::kObserverStopped, observer->StopReason());
     }
     if (beyond) return finish(ContinuationTermination::kReachedBoundary, "");
     if (options.stall_points > 0) {

@@ -191,13 +191,20 @@ class OmegaWindow final : public ContinuationObserver {
       : lo_(lo), hi_(hi), stop_at_contact_loss_(stop_at_contact_loss) {}
   bool OnPoint(const BranchPoint& p, int) override {
     const double omega = p.u[p.u.size() - 1];
-    if (stop_at_contact_loss_ && p.monitors.size() > 0 && p.monitors[0] < 0.0) return false;
-    return omega >= lo_ && omega <= hi_;
+    if (stop_at_contact_loss_ && p.monitors.size() > 0 && p.monitors[0] < 0.0) {
+      reason_ = "its orbit lost contact";
+      return false;
+    }
+    if (omega >= lo_ && omega <= hi_) return true;
+    reason_ = "omega left [" + FormatValue(lo_) + ", " + FormatValue(hi_) + "]";
+    return false;
   }
+  std::string StopReason() const override { return reason_; }
 
  private:
   double lo_, hi_;
   bool stop_at_contact_loss_;
+  std::string reason_;
 };
 
 // Stops a one-parameter run at its first point beyond contact loss (monitor 0 negative).
@@ -206,6 +213,7 @@ class StopAtContactLoss final : public ContinuationObserver {
   bool OnPoint(const BranchPoint& p, int) override {
     return !(p.monitors.size() > 0 && p.monitors[0] < 0.0);
   }
+  std::string StopReason() const override { return "its orbit lost contact"; }
 };
 
 // What a two-parameter branch's lambda is: sigma (zeta fixed) or zeta (sigma fixed).
