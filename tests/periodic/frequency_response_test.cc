@@ -316,6 +316,24 @@ TEST(FrequencyResponse, JumpLabelsStabilityAndInvariantAlongTheBenchmarkCurve) {
   EXPECT_GT(unstable, 0);
 }
 
+TEST(FrequencyResponse, ALoneFoldIsLabelledFromItsNeighboursStability) {
+  // From omega = 0.97 the benchmark curve has only its upper fold in the window: the branch
+  // turns there and leaves at 0.97 on the middle branch. Labelled by its neighbours (stable
+  // side the smaller: up), as the whole curve's two-fold rule labels that fold.
+  FrequencyResponseOptions options;
+  options.omega_min = 0.97;
+  const FrequencyResponse r = HertzFrequencyResponse(0.013, 0.005, options);
+  ASSERT_TRUE(r.ok()) << r.BriefReport();
+  ASSERT_EQ(r.folds.size(), 1u);
+  EXPECT_NEAR(r.folds[0].omega, 0.983393310361, 1e-9);
+  EXPECT_EQ(r.folds[0].jump, "up");
+  // Without stability no side is known to be stable: unknown.
+  options.stability = false;
+  const FrequencyResponse bare = HertzFrequencyResponse(0.013, 0.005, options);
+  ASSERT_EQ(bare.folds.size(), 1u);
+  EXPECT_EQ(bare.folds[0].jump, "unknown");
+}
+
 TEST(FrequencyResponse, ReportsGrazingWhenTheResonanceLosesContact) {
   // sigma = 0.02 drives the resonant orbit past zero compression near omega = 0.947; a short
   // window keeps the costly impacting part (slow HB convergence) out of the test.

@@ -123,7 +123,24 @@ void AssembleEvents(
     response->folds[0].jump = low > high ? "down" : "up";
     response->folds[1].jump = low > high ? "up" : "down";
   } else {
-    for (auto& fold : response->folds) fold.jump = "unknown";
+    // One fold (the other outside the window) or more: each by its neighbours. A scan that
+    // arrives at a fold on its stable side jumps across the unstable side to the other stable
+    // branch: up when the stable side is the smaller in amplitude. Unknown without stability
+    // (or where both neighbours have the same).
+    for (auto& fold : response->folds) {
+      fold.jump = "unknown";
+      const size_t a = static_cast<size_t>(fold.after_point);
+      if (fold.after_point < 0 || a + 1 >= response->points.size()) continue;
+      const ResponsePoint& p = response->points[a];
+      const ResponsePoint& q = response->points[a + 1];
+      if (p.stable == q.stable) continue;
+      const ResponsePoint& stable = p.stable ? p : q;
+      const ResponsePoint& unstable = p.stable ? q : p;
+      const auto amplitude = [](const ResponsePoint& x) {
+        return x.orbit.eta_max - x.orbit.eta_min;
+      };
+      fold.jump = amplitude(stable) < amplitude(unstable) ? "up" : "down";
+    }
   }
   for (ResponseEvent& e : response->events) {
     for (const ResponseEvent& f : response->folds) {
