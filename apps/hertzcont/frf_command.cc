@@ -690,8 +690,10 @@ class FloquetCommand final : public ResponseCommandBase {
         name(), "every periodic orbit at one frequency, with its Floquet multipliers (shooting)");
     RegisterCommon(sub);
     sub->add_option("--omega", omega_, "excitation frequency over omega_N")->required();
-    sub->add_option("--omega-min", omega_min_, "start of the traced range")->capture_default_str();
-    sub->add_option("--omega-max", omega_max_, "end of the traced range")->capture_default_str();
+    sub->add_option("--omega-min", omega_min_,
+                    "start of the traced range (default: min(0.6, 0.8 omega))");
+    sub->add_option("--omega-max", omega_max_,
+                    "end of the traced range (default: max(1.5, 1.25 omega))");
     return sub;
   }
 
@@ -701,11 +703,14 @@ class FloquetCommand final : public ResponseCommandBase {
     RigScales scales;
     Resolve(&sigma, &zeta, &rig, &scales);
     RequireOption(std::isfinite(omega_) && omega_ > 0.0, "--omega", omega_, "be > 0");
-    RequireOption(omega_min_ > 0.0 && omega_min_ < omega_, "--omega-min", omega_min_,
-                  "lie in (0, --omega = " + Num(omega_, 17) + ")");
-    RequireOption(omega_max_ > omega_, "--omega-max", omega_max_,
-                  "be > --omega = " + Num(omega_, 17));
-    const FrequencyResponseOptions options = Options(omega_min_, omega_max_);
+    // The traced range holds omega with a margin on both sides, whatever omega is: the
+    // defaults, [0.6, 1.5] around the primary resonance, widen for an omega outside them.
+    const double omega_min = omega_min_.value_or(std::min(0.6, 0.8 * omega_));
+    const double omega_max = omega_max_.value_or(std::max(1.5, 1.25 * omega_));
+    RequireOption(omega_min > 0.0 && omega_min < omega_, "--omega-min", omega_min,
+                  "lie in (0, --omega = " + Num(omega_) + ")");
+    RequireOption(omega_max > omega_, "--omega-max", omega_max, "be > --omega = " + Num(omega_));
+    const FrequencyResponseOptions options = Options(omega_min, omega_max);
     int failures = 0;
     const std::vector<ResponsePoint> orbits = HertzSteadyStatesAt(sigma, zeta, omega_, options, &failures);
     if (orbits.empty() || failures > 0) {
@@ -742,7 +747,7 @@ class FloquetCommand final : public ResponseCommandBase {
 
  private:
   double omega_{0.97};
-  double omega_min_{0.6}, omega_max_{1.5};
+  std::optional<double> omega_min_, omega_max_;
 };
 
 }  // namespace

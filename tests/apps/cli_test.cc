@@ -120,7 +120,7 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"frf --method shooting --segments 0", "--segments = 0"},
       {"frf --segments 4", "--segments = 4"},
       {"floquet --sigma 0.013 --zeta 0.005", "--omega"},
-      {"floquet --omega 1.6", "--omega-max = 1.5"},
+      {"floquet --omega 1.6 --omega-max 1.5", "--omega-max = 1.5"},
       {"floquet --omega 0.97 --omega-min 0.98", "--omega-min = 0.98"},
       {"", "subcommand"},
   };
@@ -537,6 +537,26 @@ TEST(Cli, FloquetListsTheCoexistingOrbitsWithTheirMultipliers) {
   EXPECT_NEAR(j["orbits"][0]["eta_min"].get<double>(), s["eta_min"].get<double>(), 1e-7);
   EXPECT_NEAR(j["orbits"][0]["eta_max"].get<double>(), s["eta_max"].get<double>(), 1e-7);
   EXPECT_NEAR(j["orbits"][0]["ft_rms"].get<double>(), s["ft_rms"].get<double>(), 1e-7);
+}
+
+TEST(Cli, FloquetAtAnOmegaOutsideTheDefaultRangeWidensIt) {
+  // The traced range's defaults [0.6, 1.5] had made `floquet --omega 0.5` exit 2 over
+  // options never given; they now widen around omega. One orbit there, stable, against the
+  // CVODE steady state from rest (1e-7, as above).
+  for (const char* omega : {"0.5", "2"}) {
+    const Result r =
+        RunCli(std::string("floquet --sigma 0.013 --zeta 0.005 --omega ") + omega + " --json");
+    ASSERT_EQ(r.status, 0) << omega << ": " << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["orbits"].size(), 1u) << omega;
+    EXPECT_TRUE(j["orbits"][0]["stable"].get<bool>());
+    const Result steady = RunCli(std::string("simulate --sigma 0.013 --zeta 0.005 --omega ") +
+                                 omega + " --steady-state --json");
+    ASSERT_EQ(steady.status, 0) << steady.err;
+    const nlohmann::json s = nlohmann::json::parse(steady.out);
+    EXPECT_NEAR(j["orbits"][0]["eta_min"].get<double>(), s["eta_min"].get<double>(), 1e-7) << omega;
+    EXPECT_NEAR(j["orbits"][0]["eta_max"].get<double>(), s["eta_max"].get<double>(), 1e-7) << omega;
+  }
 }
 
 TEST(Cli, DefaultRunsArePaperRig) {
