@@ -51,6 +51,20 @@ TEST(SteppedSineSweep, TimeIntegrationScansJumpWhereHarmonicBalanceFolds) {
   EXPECT_LT(down.jumps[0].to, down.jumps[0].from);
   EXPECT_GT(down.jumps[0].previous_omega, hb.folds[0].omega);
   EXPECT_LT(down.jumps[0].omega, hb.folds[0].omega);
+
+  // Coarse steps down the high-frequency flank, 1.06 to 0.99 in 5: ft_rms grows 1.5-2.7 fold
+  // a step (0.074 ... 0.605), each step above the 25 % threshold, and no fold lies there
+  // (HB: the folds are below 0.984). No jump: each step is within three times its
+  // neighbours'.
+  ASSERT_LT(hb.folds[1].omega, 0.99);
+  const SweepResult flank = scan(1.06, 0.99, 5);
+  ASSERT_TRUE(flank.summary.converged) << flank.summary.message;
+  EXPECT_TRUE(flank.jumps.empty())
+      << flank.jumps.size()
+      << " jumps, the first at omega = " << (flank.jumps.empty() ? 0.0 : flank.jumps[0].omega);
+  for (size_t k = 0; k + 1 < flank.points.size(); ++k) {
+    EXPECT_GT(flank.points[k + 1].ft_rms, 1.25 * flank.points[k].ft_rms);  // steep indeed
+  }
 }
 
 }  // namespace

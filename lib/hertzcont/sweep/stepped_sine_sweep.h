@@ -17,7 +17,8 @@ struct SteppedSineOptions {
   double omega_end{1.05};   ///< last frequency (below omega_start: a decreasing scan)
   int steps{151};           ///< frequencies, endpoints included (>= 2)
   SteadyStateOptions steady_state{};
-  /// A relative change of ft_rms above this between neighbouring frequencies is a jump.
+  /// A change of ft_rms between neighbouring frequencies above this (relative to ft_rms)
+  /// and over three times the changes of the steps on either side is a jump.
   double jump_threshold{0.25};
 
   bool IsValid(std::string* why) const;
