@@ -205,9 +205,14 @@ class SimulateCommand final : public Command {
       return kExitOk;
     }
     if (csv_ && *csv_ == "-") return kExitOk;  // the CSV is the output
-    std::cout << (steady_ ? "Steady state" : (free_ ? "Free vibration" : "Transient"))
-              << ": omega = " << Num(omega_) << " (" << Num(scales.FrequencyHz(omega_), 8)
-              << " Hz), sigma = " << Num(sigma) << ", zeta = " << Num(zeta) << "\n";
+    if (free_) {                               // unforced: no excitation frequency to report
+      std::cout << "Free vibration: alpha = " << Num(alpha_.value_or(1.0))
+                << ", zeta = " << Num(zeta) << "\n";
+    } else {
+      std::cout << (steady_ ? "Steady state" : "Transient") << ": omega = " << Num(omega_) << " ("
+                << Num(scales.FrequencyHz(omega_), 8) << " Hz), sigma = " << Num(sigma)
+                << ", zeta = " << Num(zeta) << "\n";
+    }
     PrintTable({{"quantity", "value", "physical"},
                 {"eta_min", Num(eta_min), Num(scales.Displacement(eta_min) * 1e6, 6) + " um"},
                 {"eta_max", Num(eta_max), Num(scales.Displacement(eta_max) * 1e6, 6) + " um"},
