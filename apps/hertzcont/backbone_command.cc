@@ -55,7 +55,7 @@ class BackboneCommand final : public Command {
                         {"f0_hz", s.FrequencyHz(p.omega0)},
                         {"z_min_m", s.Displacement(-alpha)},
                         {"z_max_m", s.Displacement(p.eta_max)}});
-      rows.push_back({Num(alpha, 4), Num(p.omega0, 15), Num(p.eta_max, 15),
+      rows.push_back({Num(alpha), Num(p.omega0, 15), Num(p.eta_max, 15),
                       Num(s.FrequencyHz(p.omega0), 8), Num(s.Displacement(-alpha) * 1e6, 6),
                       Num(s.Displacement(p.eta_max) * 1e6, 6)});
     }
