@@ -151,6 +151,53 @@ class ResponseCommandBase : public Command {
     RequireOption(std::isfinite(*zeta) && *zeta > 0.0, "--zeta", *zeta, "be > 0");
   }
 
+  // What a reader of the results must be told, each in one line: harmonic balance across
+  // contact loss; orbits in contact whose truncation estimate is above --tolerance (H fixed,
+  // or capped by --max-harmonics: twice the tolerance, since the adaptation aims at it and a
+  // point may sit just above); a curve cut short by --max-points. Over the points and folds
+  // (frf) or the folds alone (jumps).
+  std::vector<std::string> Warnings(const FrequencyResponse& r, bool events_only) const {
+    std::vector<std::string> warnings;
+    const bool shooting = method_ == "shooting";
+    if (std::string w = ContactLossWarning(r, shooting, events_only); !w.empty()) {
+      warnings.push_back(std::move(w));
+    }
+    if (!shooting) {
+      int count = 0;
+      double worst = 0.0;
+      const auto consider = [&](const OrbitSummary& o) {
+        if (!(o.min_gap > 0.0) || !(o.truncation_estimate > 2.0 * tolerance_)) return;
+        ++count;
+        worst = std::max(worst, o.truncation_estimate);
+      };
+      if (!events_only) {
+        for (const auto& p : r.points) consider(p.orbit);
+      }
+      for (const auto& f : r.folds) {
+        if (f.refined_by.empty()) consider(f.orbit);
+      }
+      if (count > 0) {
+        warnings.push_back("truncation estimate above --tolerance = " + Num(tolerance_, 3) +
+                           " on " + std::to_string(count) + (count == 1 ? " orbit" : " orbits") +
+                           " (largest " + Num(worst, 2) + "): " +
+                           (fixed_harmonics_
+                                ? "H is fixed at --harmonics = " + std::to_string(harmonics_)
+                                : "H reached --max-harmonics = " + std::to_string(max_harmonics_)) +
+                           "; raise it for results to the tolerance");
+      }
+    }
+    if (r.summary.termination == ContinuationTermination::kMaxPoints && !r.points.empty()) {
+      warnings.push_back("the curve stopped at --max-points = " + std::to_string(r.summary.points) +
+                         " (omega = " + Num(r.points.back().omega, 6) +
+                         "), short of its range; raise it");
+    }
+    return warnings;
+  }
+
+  static void PrintWarnings(const std::vector<std::string>& warnings) {
+    for (const std::string& w : warnings) std::cout << "warning: " << w << "\n";
+  }
+
   // Harmonic balance stalls where the orbit bounces far (its switched force converges only
   // algebraically in H, and its Newton steps stall): unless --method was given, the run is
   // repeated by shooting, the method of record there, and *note says so. The results, and
@@ -354,30 +401,27 @@ class FrfCommand final : public ResponseCommandBase {
     for (const auto& e : r.folds) folds.push_back(EventJson(e, scales));
     for (const auto& e : r.grazing) grazing.push_back(EventJson(e, scales));
     for (const auto& e : r.events) events.push_back(EventJson(e, scales));
-    return {
-        {"sigma", r.sigma},
-        {"zeta", r.zeta},
-        {"method", method_},
-        {"note", note_},
-        {"omega_min", omega_min_},
-        {"omega_max", omega_max_},
-        {"points", points},
-        {"folds", folds},
-        {"grazing", grazing},
-        {"events", events},
-        {"summary",
-         {{"points", r.summary.points},
-          {"newton_iterations", r.summary.newton_iterations},
-          {"evaluations", r.summary.evaluations},
-          {"factorisations", r.summary.factorisations},
-          {"rejected_steps", r.summary.rejected_steps},
-          {"adaptations", r.summary.adaptations},
-          {"seconds", r.summary.seconds},
-          {"report", r.summary.BriefReport()}}},
-        {"warnings", ContactLossWarning(r, method_ == "shooting").empty()
-                         ? nlohmann::json::array()
-                         : nlohmann::json::array({ContactLossWarning(r, method_ == "shooting")})},
-        {"rig", RigJson(rig, scales)}};
+    return {{"sigma", r.sigma},
+            {"zeta", r.zeta},
+            {"method", method_},
+            {"note", note_},
+            {"omega_min", omega_min_},
+            {"omega_max", omega_max_},
+            {"points", points},
+            {"folds", folds},
+            {"grazing", grazing},
+            {"events", events},
+            {"summary",
+             {{"points", r.summary.points},
+              {"newton_iterations", r.summary.newton_iterations},
+              {"evaluations", r.summary.evaluations},
+              {"factorisations", r.summary.factorisations},
+              {"rejected_steps", r.summary.rejected_steps},
+              {"adaptations", r.summary.adaptations},
+              {"seconds", r.summary.seconds},
+              {"report", r.summary.BriefReport()}}},
+            {"warnings", Warnings(r, /*events_only=*/false)},
+            {"rig", RigJson(rig, scales)}};
   }
 
   void PrintText(const FrequencyResponse& r, const RigScales& scales) const {
@@ -398,9 +442,7 @@ class FrfCommand final : public ResponseCommandBase {
     PrintTable(rows);
     PrintEvents(r, scales);
     std::cout << r.summary.BriefReport() << "\n";
-    if (const std::string warning = ContactLossWarning(r, method_ == "shooting"); !warning.empty()) {
-      std::cout << "warning: " << warning << "\n";
-    }
+    PrintWarnings(Warnings(r, /*events_only=*/false));
   }
 
   static nlohmann::json PointJson(const ResponsePoint& p, const FrequencyResponse& r,
@@ -429,7 +471,11 @@ class FrfCommand final : public ResponseCommandBase {
 
  public:
   static void PrintEvents(const FrequencyResponse& r, const RigScales& scales) {
-    if (r.folds.empty()) std::cout << "no folds: a single steady state at every frequency\n";
+    if (r.folds.empty()) {
+      std::cout << (r.summary.termination == ContinuationTermination::kMaxPoints
+                        ? "no folds on the part traced\n"
+                        : "no folds: a single steady state at every frequency\n");
+    }
     for (const ResponseEvent& f : r.folds) {
       // An unlocated fold is the corrected point nearest it: no twelve digits for that.
       const int digits = f.located ? 12 : 8;
@@ -565,7 +611,6 @@ class JumpsCommand final : public ResponseCommandBase {
       for (const auto& f : r.folds) folds.push_back(EventJson(f, scales));
       nlohmann::json grazing = nlohmann::json::array();
       for (const auto& g : r.grazing) grazing.push_back(EventJson(g, scales));
-      const std::string warning = ContactLossWarning(r, method_ == "shooting", true);
       PrintJson({{"sigma", sigma},
                  {"zeta", zeta},
                  {"method", method_},
@@ -575,18 +620,14 @@ class JumpsCommand final : public ResponseCommandBase {
                  {"grazing", grazing},
                  {"summary", r.summary.BriefReport()},
                  {"note", note},
-                 {"warnings",
-                  warning.empty() ? nlohmann::json::array() : nlohmann::json::array({warning})}});
+                 {"warnings", Warnings(r, /*events_only=*/true)}});
       return kExitOk;
     }
     std::cout << "Jumps (" << (method_ == "shooting" ? "shooting" : "harmonic balance")
               << "): sigma = " << Num(sigma) << ", zeta = " << Num(zeta) << "\n";
     FrfCommand::PrintEvents(r, scales);
     if (!note.empty()) std::cout << "note: " << note << "\n";
-    if (const std::string warning = ContactLossWarning(r, method_ == "shooting", true);
-        !warning.empty()) {
-      std::cout << "warning: " << warning << "\n";
-    }
+    PrintWarnings(Warnings(r, /*events_only=*/true));
     return kExitOk;
   }
 

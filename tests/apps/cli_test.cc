@@ -559,6 +559,28 @@ TEST(Cli, FloquetAtAnOmegaOutsideTheDefaultRangeWidensIt) {
   }
 }
 
+TEST(Cli, FrfWarnsOfATruncationAboveTheToleranceAndOfACurveCutShort) {
+  // H capped at 12 where the benchmark curve's peak asks for 20: the truncation estimates
+  // there exceed the 1e-9 asked for (measured up to 9.9e-8), and the run says so; uncapped,
+  // every orbit is within 1e-9 and it does not.
+  const auto warnings = [](const std::string& options) {
+    const Result r = RunCli("frf --sigma 0.013 --zeta 0.005 --no-stability --json " + options);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return nlohmann::json::parse(r.out)["warnings"];
+  };
+  const nlohmann::json capped = warnings("--max-harmonics 12");
+  ASSERT_EQ(capped.size(), 1u);
+  EXPECT_NE(capped[0].get<std::string>().find("--max-harmonics = 12"), std::string::npos);
+  EXPECT_TRUE(warnings("").empty());
+  // Stopped by --max-points before the folds: no claim of a single steady state everywhere.
+  const Result shortened = RunCli("frf --sigma 0.013 --zeta 0.005 --no-stability --max-points 5");
+  ASSERT_EQ(shortened.status, 0) << shortened.err;
+  EXPECT_NE(shortened.out.find("no folds on the part traced"), std::string::npos);
+  EXPECT_EQ(shortened.out.find("a single steady state"), std::string::npos);
+  EXPECT_NE(shortened.out.find("warning: the curve stopped at --max-points = 5"),
+            std::string::npos);
+}
+
 TEST(Cli, DefaultRunsArePaperRig) {
   const Result r = RunCli("physical --json");
   ASSERT_EQ(r.status, 0) << r.err;
