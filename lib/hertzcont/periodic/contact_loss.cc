@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <memory>
 #include <thread>
@@ -295,7 +296,8 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
   // window with the most hysteresis (the largest forcing, the smallest damping).
   const double first = parameter.is_zeta ? ForcedMultipleScales::CuspZeta(parameter.fixed / 1.5)
                                          : 1.5 * ForcedMultipleScales::CuspSigma(parameter.fixed);
-  const std::vector<double> starts = {std::clamp(first, lo, hi), parameter.is_zeta ? lo : hi};
+  std::vector<double> starts = {std::clamp(first, lo, hi)};
+  if (const double end = parameter.is_zeta ? lo : hi; end != starts[0]) starts.push_back(end);
   Branch curve;
   double lambda0 = NAN;
   for (double l : starts) {
@@ -317,10 +319,24 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
   if (std::isnan(lambda0)) {
     if (locus.summary.ok()) {
       // Not a failure: the curves were traced and have fewer than two folds.
-      locus.note = "no two folds in omega in [" + FormatValue(options.omega_min) + ", " +
-                   FormatValue(options.omega_max) + "] at " + parameter.name() + " = " +
-                   FormatValue(starts[0]) + " or " + FormatValue(starts[1]) +
-                   ": the window lies beyond the cusp";
+      // The start with the most hysteresis has none: the whole window lies on the cusp's
+      // side without it (below its forcing, or above its damping).
+      const auto estimate = [](double value) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.4g", value);
+        return std::string(text);
+      };
+      locus.note =
+          "no two folds in omega in [" + FormatValue(options.omega_min) + ", " +
+          FormatValue(options.omega_max) + "] at " + parameter.name() + " = " +
+          FormatValue(starts[0]) +
+          (starts.size() > 1 ? " or " + FormatValue(starts[1]) : std::string()) +
+          ": the window lies " +
+          (parameter.is_zeta ? "above the cusp's damping (multiple scales: zeta = " +
+                                   estimate(ForcedMultipleScales::CuspZeta(parameter.fixed))
+                             : "below the cusp's forcing (multiple scales: sigma = " +
+                                   estimate(ForcedMultipleScales::CuspSigma(parameter.fixed))) +
+          ")";
     }
     return locus;
   }
