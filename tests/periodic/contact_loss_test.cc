@@ -111,6 +111,32 @@ TEST(FoldLocus, PointsAreTheFoldsOfOneParameterCurves) {
   }
 }
 
+TEST(FoldLocus, ByShootingEndsWhereTheDownFoldsOrbitStartsToLoseContact) {
+  // The locus stops at contact loss by design (beyond it det(M - I) = 0 also holds at branch
+  // points). Shooting's corrector had failed just before that stop, at the corner its period
+  // map has there, and the run had exited 3; it now ends there with a note. Independently,
+  // harmonic balance locates that fold orbit's grazing (its orbits keep contact up to it):
+  // the shooting locus ends within 1e-8 of it in sigma (measured 1.0e-10).
+  TwoParameterOptions hb_options;  // from below the cusp, where it locates the grazing
+  hb_options.omega_min = 0.6;
+  hb_options.omega_max = 1.5;
+  const FoldLocus hb = HertzFoldLocus(0.005, 0.005, 0.03, hb_options);
+  ASSERT_TRUE(hb.ok()) << hb.summary.BriefReport();
+  ASSERT_FALSE(hb.grazing.empty());
+  TwoParameterOptions options;
+  options.method = PeriodicMethod::kShooting;
+  const FoldLocus shooting = HertzFoldLocus(0.005, 0.012, 0.03, options);
+  ASSERT_TRUE(shooting.ok()) << shooting.summary.BriefReport();
+  EXPECT_NE(shooting.note.find("shooting does not follow the down fold into contact loss"),
+            std::string::npos)
+      << shooting.note;
+  double last_down = 0.0;
+  for (const LocusPoint& p : shooting.points) {
+    if (p.jump == "down") last_down = std::max(last_down, p.sigma);
+  }
+  EXPECT_NEAR(last_down, hb.grazing.front().sigma, 1e-8);
+}
+
 TEST(FoldLocus, CuspApproachesTheMultipleScalesCuspAtSmallDamping) {
   std::vector<double> sigma_errors, omega_errors;
   for (double zeta : {0.004, 0.002, 0.001}) {

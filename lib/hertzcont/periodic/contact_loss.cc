@@ -383,11 +383,17 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
       // (the last accepted orbit within 0.05 of grazing) ends the locus there, with a note.
       const bool near_grazing = !run.points.empty() && run.points.back().monitors.size() > 0 &&
                                 run.points.back().monitors[0] < 0.05;
-      if (hb && !run.summary.ok() && near_grazing) {
-        locus.note = "harmonic balance does not follow the " + jump +
-                     " fold into contact loss beyond " + parameter.name() + " = " +
-                     FormatValue(run.points.back().lambda) + " (use shooting)";
-        run.summary.termination = ContinuationTermination::kMaxPoints;
+      // Shooting too: its period map has a corner there (only continuous), where its
+      // corrector failed at sigma = 0.0133038 (zeta = 0.005) at the smallest step, 1e-10
+      // from the grazing that harmonic balance locates at 0.01330380523.
+      if (!run.summary.ok() && near_grazing) {
+        locus.note = (hb ? "harmonic balance" : "shooting") + std::string(" does not follow the ") +
+                     jump + " fold into contact loss beyond " + parameter.name() + " = " +
+                     FormatValue(run.points.back().lambda) +
+                     (hb ? " (harmonic balance converges slowly in H there)"
+                         : " (the period map has a corner where the orbit starts to lose contact)");
+        run.summary.termination = ContinuationTermination::kObserverStopped;
+        run.summary.message = "the fold's orbit reaches contact loss";
       }
       Accumulate(run.summary, &locus.summary);
       for (const Event& e : run.events) {
