@@ -474,7 +474,7 @@ class FrfCommand final : public ResponseCommandBase {
     if (r.folds.empty()) {
       std::cout << (r.summary.termination == ContinuationTermination::kMaxPoints
                         ? "no folds on the part traced\n"
-                        : "no folds: a single steady state at every frequency\n");
+                        : "no folds: the branch has one orbit at each frequency\n");
     }
     for (const ResponseEvent& f : r.folds) {
       // An unlocated fold is the corrected point nearest it: no twelve digits for that.

@@ -572,11 +572,11 @@ TEST(Cli, FrfWarnsOfATruncationAboveTheToleranceAndOfACurveCutShort) {
   ASSERT_EQ(capped.size(), 1u);
   EXPECT_NE(capped[0].get<std::string>().find("--max-harmonics = 12"), std::string::npos);
   EXPECT_TRUE(warnings("").empty());
-  // Stopped by --max-points before the folds: no claim of a single steady state everywhere.
+  // Stopped by --max-points before the folds: no claim about the frequencies not reached.
   const Result shortened = RunCli("frf --sigma 0.013 --zeta 0.005 --no-stability --max-points 5");
   ASSERT_EQ(shortened.status, 0) << shortened.err;
   EXPECT_NE(shortened.out.find("no folds on the part traced"), std::string::npos);
-  EXPECT_EQ(shortened.out.find("a single steady state"), std::string::npos);
+  EXPECT_EQ(shortened.out.find("one orbit at each frequency"), std::string::npos);
   EXPECT_NE(shortened.out.find("warning: the curve stopped at --max-points = 5"),
             std::string::npos);
 }
