@@ -579,8 +579,9 @@ class JumpsCommand final : public ResponseCommandBase {
              Num(options.omega_min, 3) + ", " + Num(options.omega_max, 3) +
              "]: its jump down lies below omega_min";
       r.folds.clear();
-      for (const double start :
-           {std::max(options.omega_min, kAboveSuperharmonics), options.omega_min}) {
+      std::vector<double> starts{std::max(options.omega_min, kAboveSuperharmonics)};
+      if (starts.front() != options.omega_min) starts.push_back(options.omega_min);
+      for (const double start : starts) {
         FrequencyResponseOptions below = options;
         below.omega_min = start;
         below.from_above = false;
