@@ -294,6 +294,19 @@ TEST(Cli, JumpsFarAboveContactLossSkipsTheSuperharmonicLoops) {
   EXPECT_GT(j["folds"][0]["eta_min"].get<double>(), -1.5);
 }
 
+TEST(Cli, FrfSaysWhenShootingWasRetriedAtAFinerIntegratorTolerance) {
+  // Harmonic balance hands over to shooting, whose corrector fails at rtol 1e-11 on the
+  // far-flying branch (Shooting.ACorrectorFailureAtTheIntegratorsNoiseIsRetriedFiner): the
+  // run completes at 1e-12, and its note says both.
+  const Result r = RunCli("frf --sigma 0.008 --zeta 0.002 --omega-min 0.5 --omega-max 1.3 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "shooting");
+  const std::string note = j["note"].get<std::string>();
+  EXPECT_NE(note.find("traced by shooting instead"), std::string::npos) << note;
+  EXPECT_NE(note.find("shooting retried at integrator rtol = 1e-12"), std::string::npos) << note;
+}
+
 TEST(Cli, JumpsLocusMeetsAtTheCusp) {
   const Result r = RunCli("jumps --zeta 0.005 --sigma-min 0.005 --sigma-max 0.012 --json");
   ASSERT_EQ(r.status, 0) << r.err;
