@@ -612,8 +612,9 @@ bool NearestHillExponents(const Matrix& d0, const Matrix& d1, const Matrix& d2, 
     v.col(j + 1) = w / h(j + 1, j);
   }
   // Eigenvalues only: the residual test below needs one component of just `count` Ritz
-  // vectors, which inverse iteration gives for O(m^3 / 3) each, while the Schur vectors and
-  // the back-substitution for all m vectors had been half of the Ritz problem's cost.
+  // vectors, which inverse iteration on the Hessenberg matrix gives for O(m^2) each, while
+  // the Schur vectors and the back-substitution for all m vectors had been half of the Ritz
+  // problem's cost.
   const Matrix hm = h.topLeftCorner(m, m);
   const Eigen::EigenSolver<Matrix> eigen(hm, /*computeEigenvectors=*/false);
   if (eigen.info() != Eigen::Success) return false;
