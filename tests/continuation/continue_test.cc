@@ -369,7 +369,7 @@ TEST(Continue, RefinedTangentsAreTheNullVectorsAtThePoints) {
 }
 
 TEST(Continue, DecoupledFactorisationsKeepTheTangentsAndFoldsExact) {
-  // Harmonic balance at H = 32 (65 unknowns): the factorisations keep harmonics 0..12
+  // Harmonic balance at H = 32 (65 unknowns): the factorisations keep harmonics 0..8
   // coupled and reduce the rest to their own 2 x 2 blocks (coupled_harmonics), so every
   // tangent is that approximate null vector refined with the exact Jacobian. Each must still
   // be the fresh null vector (full-pivot LU, as above) to the refinement's tolerance, with
@@ -380,7 +380,7 @@ TEST(Continue, DecoupledFactorisationsKeepTheTangentsAndFoldsExact) {
   HarmonicBalanceOptions options = FixedSixteenHarmonics();
   options.harmonics = 32;
   HarmonicBalance decoupled(model, HertzContact::Load(0.013, 0.0), options);
-  ASSERT_EQ(decoupled.coupled_unknowns(0.95), 25);
+  ASSERT_EQ(decoupled.coupled_unknowns(0.95), 17);
   const Branch branch = BenchmarkCurve(decoupled);
   ASSERT_EQ(branch.summary.termination, ContinuationTermination::kReachedBoundary)
       << branch.summary.BriefReport();

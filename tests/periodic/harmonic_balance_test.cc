@@ -118,6 +118,9 @@ TEST(HarmonicBalance, DecouplesOnlyHarmonicsFarAboveTheirResonance) {
   HarmonicBalanceOptions options;
   options.harmonics = 20;
   options.adaptive = false;
+  EXPECT_EQ(HarmonicBalance(model, HertzContact::Load(0.013, 0.0), options).coupled_unknowns(1.0),
+            17);  // the default, 8
+  options.coupled_harmonics = 12;
   const HarmonicBalance hb(model, HertzContact::Load(0.013, 0.0), options);
   EXPECT_EQ(hb.coupled_unknowns(1.0), 25);
   EXPECT_EQ(hb.coupled_unknowns(0.25), 33);                // 4 / omega = 16 harmonics kept

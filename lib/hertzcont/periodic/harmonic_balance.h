@@ -57,10 +57,11 @@ struct HarmonicBalanceOptions {
   /// Harmonics whose Jacobian coupling the continuation's factorisations keep, one dof only
   /// (0: all). Above them, and above 4 / omega (where 1 - k^2 omega^2 stays far from zero),
   /// each harmonic's rows keep only their own 2 x 2 block (ContinuationProblem::
-  /// coupled_unknowns): a factorisation at H = 20 costs one at H = 12, at H = 128 one at 12.
+  /// coupled_unknowns): a factorisation at H = 20 costs one at H = 8, at H = 128 one at 8.
   /// Measured on the benchmark curve and on the rig's in contact loss (H = 128): the chord
-  /// steps' contractions are those of the exact factorisation to the printed digit from 6 up.
-  int coupled_harmonics{12};
+  /// steps' contractions are those of the exact factorisation to the printed digit from 6 up;
+  /// whole curves at 8 take 3.2 % (benchmark) and 3.4 % (rig) fewer instructions than at 12.
+  int coupled_harmonics{8};
   /// Harmonics of the Hill matrix for stability (0: no stability monitor). Capped at H.
   int hill_harmonics{24};
   /// How the Hill matrix's exponents are found: the few nearest zero by shift-invert Arnoldi
