@@ -117,7 +117,8 @@ BENCHMARK(BM_FrfCurveWithDenseStability)->Unit(benchmark::kMillisecond);
 
 // The paper's rig (sigma = 0.018 sqrt 2, zeta = 0.00863; SPEC.md's embedded default) by
 // harmonic balance alone, through its contact loss (H = 128 there): its factorisations with
-// every harmonic coupled (coupled_harmonics 0, the baseline) and with the default 12.
+// every harmonic coupled (coupled_harmonics 0, the baseline), with the default 8 and with 12
+// (the default until the thirteenth session).
 void BM_RigCurveByHarmonicBalance(benchmark::State& state) {
   FrequencyResponseOptions options = CurveOptions(1e-9, false);
   options.harmonic_balance.coupled_harmonics = static_cast<int>(state.range(0));
@@ -134,6 +135,7 @@ void BM_RigCurveByHarmonicBalance(benchmark::State& state) {
 BENCHMARK(BM_RigCurveByHarmonicBalance)
     ->ArgName("coupled_harmonics")
     ->Arg(0)
+    ->Arg(8)
     ->Arg(12)
     ->Unit(benchmark::kMillisecond);
 

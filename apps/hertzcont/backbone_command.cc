@@ -91,11 +91,12 @@ class BackboneCommand final : public Command {
     if (method_ == "cvode") return IntegratedBackbone(alpha);
     if (method_ == "shooting" || method_ == "hb") {
       const BackbonePoint p = method_ == "shooting" ? ShootingBackbone(alpha) : HarmonicBalanceBackbone(alpha);
-      if (!p.converged) throw NotConverged("backbone by " + method_ + " at alpha = " + Num(alpha, 17));
+      if (!p.converged)
+        throw NotConverged("backbone by " + method_ + " at alpha = " + FormatValue(alpha));
       return p;
     }
     const BackbonePoint p = ExactBackbone(alpha);
-    if (!p.converged) throw NotConverged("backbone quadrature at alpha = " + Num(alpha, 17));
+    if (!p.converged) throw NotConverged("backbone quadrature at alpha = " + FormatValue(alpha));
     return p;
   }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hertzcont/core/check.h"  // FormatValue: values in messages as the user gave them
 #include "hertzcont/model/physical_rig.h"
 
 namespace hertzcont::app {

@@ -43,7 +43,7 @@ class ContactLossCommand final : public Command {
     const RigScales scales = ReduceRig(rig);
     RequireOption(std::isfinite(omega_min_) && omega_min_ > 0.0, "--omega-min", omega_min_, "be > 0");
     RequireOption(std::isfinite(omega_max_) && omega_max_ > omega_min_, "--omega-max", omega_max_,
-                  "be > --omega-min = " + Num(omega_min_, 17));
+                  "be > --omega-min = " + FormatValue(omega_min_));
     RequireOption(std::isfinite(sigma_max_) && sigma_max_ > 0.0, "--sigma-max", sigma_max_, "be > 0");
     TwoParameterOptions options;
     options.method = method_ == "shooting" ? PeriodicMethod::kShooting : PeriodicMethod::kHarmonicBalance;
@@ -137,7 +137,7 @@ class ContactLossCommand final : public Command {
     if (plot_) throw std::invalid_argument("--plot draws one boundary: give --zeta, not a range");
     RequireOption(std::isfinite(*zeta_min_) && *zeta_min_ > 0.0, "--zeta-min", *zeta_min_, "be > 0");
     RequireOption(std::isfinite(*zeta_max_) && *zeta_max_ > *zeta_min_, "--zeta-max", *zeta_max_,
-                  "be > --zeta-min = " + Num(*zeta_min_, 17));
+                  "be > --zeta-min = " + FormatValue(*zeta_min_));
     RequireOption(zeta_steps_ >= 2 && zeta_steps_ <= 100000, "--zeta-steps", zeta_steps_, "lie in [2, 100000]");
     const int threads = Threads();
     std::vector<double> zetas;
@@ -146,7 +146,8 @@ class ContactLossCommand final : public Command {
     }
     const std::vector<ContactLossBoundary> map = HertzSigmaStarMap(zetas, options, threads);
     for (const ContactLossBoundary& b : map) {
-      if (!b.ok()) throw NotConverged("zeta = " + Num(b.zeta, 17) + ": " + b.summary.BriefReport());
+      if (!b.ok())
+        throw NotConverged("zeta = " + FormatValue(b.zeta) + ": " + b.summary.BriefReport());
     }
     if (json_) {
       nlohmann::json list = nlohmann::json::array();
@@ -190,8 +191,8 @@ class ContactLossCommand final : public Command {
     }
     if (plot_) throw std::invalid_argument("--plot draws one boundary: give one rig, not a range");
     RequireOption(std::isfinite(*radius_min_) && *radius_min_ > 0.0, "--radius-min", *radius_min_, "be > 0");
-    RequireOption(std::isfinite(*radius_max_) && *radius_max_ > *radius_min_, "--radius-max", *radius_max_,
-                  "be > --radius-min = " + Num(*radius_min_, 17));
+    RequireOption(std::isfinite(*radius_max_) && *radius_max_ > *radius_min_, "--radius-max",
+                  *radius_max_, "be > --radius-min = " + FormatValue(*radius_min_));
     RequireOption(radius_steps_ >= 2 && radius_steps_ <= 100000, "--radius-steps", radius_steps_, "lie in [2, 100000]");
     std::vector<double> radii, zetas;
     std::vector<RigScales> rigs;
@@ -205,7 +206,8 @@ class ContactLossCommand final : public Command {
     const int threads = Threads();
     const std::vector<ContactLossBoundary> map = HertzSigmaStarMap(zetas, options, threads);
     for (const ContactLossBoundary& b : map) {
-      if (!b.ok()) throw NotConverged("zeta = " + Num(b.zeta, 17) + ": " + b.summary.BriefReport());
+      if (!b.ok())
+        throw NotConverged("zeta = " + FormatValue(b.zeta) + ": " + b.summary.BriefReport());
     }
     if (json_) {
       nlohmann::json list = nlohmann::json::array();

@@ -317,7 +317,7 @@ class FrfCommand final : public ResponseCommandBase {
     Resolve(&sigma, &zeta, &rig, &scales);
     RequireOption(std::isfinite(omega_min_) && omega_min_ > 0.0, "--omega-min", omega_min_, "be > 0");
     RequireOption(std::isfinite(omega_max_) && omega_max_ > omega_min_, "--omega-max", omega_max_,
-                  "be > --omega-min = " + Num(omega_min_, 17));
+                  "be > --omega-min = " + FormatValue(omega_min_));
     if (plot_) RequirePlotPath(*plot_);
     if (period_doubled_ && (method_ != "shooting" || no_stability_)) {
       throw std::invalid_argument(
@@ -337,7 +337,7 @@ class FrfCommand final : public ResponseCommandBase {
         if (e.type != "period-doubling") continue;
         doubled.push_back(HertzPeriodDoubledBranch(sigma, zeta, e, options));
         if (!doubled.back().ok()) {
-          throw NotConverged("the period-2 branch at omega = " + Num(e.omega, 17) + ": " +
+          throw NotConverged("the period-2 branch at omega = " + FormatValue(e.omega) + ": " +
                              doubled.back().summary.BriefReport());
         }
       }
@@ -656,7 +656,7 @@ class JumpsCommand final : public ResponseCommandBase {
     Resolve(&sigma, &zeta, &rig, &scales);
     RequireOption(std::isfinite(*lo) && *lo > 0.0, "--" + name + "-min", *lo, "be > 0");
     RequireOption(std::isfinite(*hi) && *hi > *lo, "--" + name + "-max", *hi,
-                  "be > --" + name + "-min = " + Num(*lo, 17));
+                  "be > --" + name + "-min = " + FormatValue(*lo));
     const FrequencyResponseOptions base = Options(0.6, 1.5);
     TwoParameterOptions options;
     options.method = base.method;
@@ -756,8 +756,8 @@ class FloquetCommand final : public ResponseCommandBase {
     int failures = 0;
     const std::vector<ResponsePoint> orbits = HertzSteadyStatesAt(sigma, zeta, omega_, options, &failures);
     if (orbits.empty() || failures > 0) {
-      throw NotConverged(std::to_string(failures) + " of the orbits at omega = " + Num(omega_, 17) +
-                         " did not converge");
+      throw NotConverged(std::to_string(failures) +
+                         " of the orbits at omega = " + FormatValue(omega_) + " did not converge");
     }
     if (json_) {
       nlohmann::json list = nlohmann::json::array();

@@ -151,7 +151,7 @@ class SimulateCommand final : public Command {
         const size_t before = events.size();
         if (ti.Advance(static_cast<double>(j) * period / samples, &events) ==
             AdvanceStatus::kFailed) {
-          throw NotConverged("CVODE failed at tau = " + Num(ti.state().tau, 17) + ": " +
+          throw NotConverged("CVODE failed at tau = " + FormatValue(ti.state().tau) + ": " +
                              ti.message());
         }
         for (size_t e = before; e < events.size(); ++e) {

@@ -39,7 +39,7 @@ class SweepCommand final : public Command {
     RequireOption(std::isfinite(zeta) && zeta > 0.0, "--zeta", zeta, "be > 0 (without damping there is no steady state)");
     RequireOption(std::isfinite(omega_min_) && omega_min_ > 0.0, "--omega-min", omega_min_, "be > 0");
     RequireOption(std::isfinite(omega_max_) && omega_max_ > omega_min_, "--omega-max", omega_max_,
-                  "be > --omega-min = " + Num(omega_min_, 17));
+                  "be > --omega-min = " + FormatValue(omega_min_));
     RequireOption(steps_ >= 2 && steps_ <= 100000, "--steps", steps_, "lie in [2, 100000]");
     RequireOption(tolerance_ > 0.0 && tolerance_ < 1e-2, "--tolerance", tolerance_, "lie in (0, 1e-2)");
     RequireOption(harmonics_ >= 1 && harmonics_ <= 31, "--harmonics", harmonics_, "lie in [1, 31]");

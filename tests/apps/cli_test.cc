@@ -90,6 +90,12 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"simulate --steady-state --free", "--steady-state"},
       {"simulate --csv /nonexistent/dir/x.csv --periods 1", "/nonexistent/dir/x.csv"},
       {"frf --omega-min 1.1 --omega-max 1.0", "--omega-max = 1"},
+      // The bound it is compared with, as given (17 digits had read 0.90000000000000002).
+      {"frf --omega-min 0.9 --omega-max 0.9", "--omega-min = 0.9\n"},
+      {"sweep --omega-min 0.9 --omega-max 0.8", "--omega-min = 0.9\n"},
+      {"jumps --sigma-min 0.03 --sigma-max 0.03", "--sigma-min = 0.03\n"},
+      {"contact-loss --zeta-min 0.05 --zeta-max 0.05", "--zeta-min = 0.05\n"},
+      {"contact-loss --radius-min 0.009 --radius-max 0.009", "--radius-min = 0.009\n"},
       {"frf --sigma -0.01", "--sigma = -0.01"},
       {"frf --zeta 0", "--zeta = 0"},
       {"frf --harmonics 0", "--harmonics = 0"},
