@@ -139,7 +139,7 @@ class ContactLossCommand final : public Command {
     RequireOption(std::isfinite(*zeta_max_) && *zeta_max_ > *zeta_min_, "--zeta-max", *zeta_max_,
                   "be > --zeta-min = " + FormatValue(*zeta_min_));
     RequireOption(zeta_steps_ >= 2 && zeta_steps_ <= 100000, "--zeta-steps", zeta_steps_, "lie in [2, 100000]");
-    const int threads = Threads();
+    const int threads = Threads(zeta_steps_);
     std::vector<double> zetas;
     for (int i = 0; i < zeta_steps_; ++i) {
       zetas.push_back(*zeta_min_ + (*zeta_max_ - *zeta_min_) * i / (zeta_steps_ - 1));
@@ -174,10 +174,11 @@ class ContactLossCommand final : public Command {
     return kExitOk;
   }
 
-  int Threads() const {
+  // The threads a map of `tasks` values runs on (and reports): no more than it has tasks.
+  int Threads(int tasks) const {
     const int threads = threads_.value_or(std::max(1u, std::thread::hardware_concurrency()));
     RequireOption(threads >= 1 && threads <= 1024, "--threads", threads, "lie in [1, 1024]");
-    return threads;
+    return std::min(threads, tasks);
   }
 
   // sigma_star over sphere radii: each radius is its own rig (f_N, zeta and z0 change with R;
@@ -203,7 +204,7 @@ class ContactLossCommand final : public Command {
       rigs.push_back(ReduceRig(arguments.ToRig()));
       zetas.push_back(rigs.back().zeta);
     }
-    const int threads = Threads();
+    const int threads = Threads(radius_steps_);
     const std::vector<ContactLossBoundary> map = HertzSigmaStarMap(zetas, options, threads);
     for (const ContactLossBoundary& b : map) {
       if (!b.ok())

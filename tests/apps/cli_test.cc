@@ -364,6 +364,12 @@ TEST(Cli, ContactLossGivesSigmaStarTheBoundaryAndAPlot) {
   ASSERT_EQ(one.status, 0) << one.err;
   ASSERT_EQ(two.status, 0) << two.err;
   EXPECT_EQ(nlohmann::json::parse(one.out)["map"], nlohmann::json::parse(two.out)["map"]);
+  // More threads asked for than the map has values: it reports those it ran on.
+  const Result many =
+      RunCli("contact-loss --zeta-min 0.004 --zeta-max 0.006 --zeta-steps 3 --threads 64 --json");
+  ASSERT_EQ(many.status, 0) << many.err;
+  EXPECT_EQ(nlohmann::json::parse(many.out)["threads"].get<int>(), 3);
+  EXPECT_EQ(nlohmann::json::parse(many.out)["map"], nlohmann::json::parse(one.out)["map"]);
   const auto map = nlohmann::json::parse(one.out)["map"];
   ASSERT_EQ(map.size(), 3u);
   EXPECT_LT(map[0]["sigma_star"].get<double>(), map[2]["sigma_star"].get<double>());
