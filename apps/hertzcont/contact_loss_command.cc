@@ -57,15 +57,29 @@ class ContactLossCommand final : public Command {
     RequireOption(std::isfinite(zeta) && zeta > 0.0, "--zeta", zeta, "be > 0");
     if (plot_) RequirePlotPath(*plot_);
     const ContactLossBoundary b = HertzContactLossBoundary(zeta, options);
+    // An empty request rather than a failure: the boundary lies wholly above sigma_max.
+    if (!b.grazing_found) {
+      throw std::invalid_argument(
+          "--sigma-max = " + FormatValue(sigma_max_) +
+          " lies below the boundary: no orbit loses contact up to it (sigma_star ~ " +
+          Num(b.small_damping_estimate, 6) + ", its small-damping estimate)");
+    }
     if (!b.ok()) throw NotConverged(b.summary.BriefReport());
-    if (plot_) {
-      // The fold locus completes the picture: from below the cusp to where the jump-down
-      // fold's orbit grazes (harmonic balance stops there; shooting goes on).
-      const double cusp = ForcedMultipleScales::CuspSigma(zeta);
-      const FoldLocus locus = HertzFoldLocus(zeta, 0.5 * cusp, std::max(b.sigma_star, cusp), options);
+    const bool star_inside = b.omega_star >= omega_min_ && b.omega_star <= omega_max_;
+    if (plot_ && b.boundary.empty()) {
+      std::cerr << "hertzcont: note: no plot drawn: the window has no boundary below --sigma-max\n";
+    } else if (plot_) {
+      // The fold locus completes the picture about the peak: from below the cusp to where the
+      // jump-down fold's orbit grazes (harmonic balance stops there; shooting goes on). A
+      // window away from the peak shows its boundary alone.
+      FoldLocus locus;
+      if (star_inside) {
+        const double cusp = ForcedMultipleScales::CuspSigma(zeta);
+        locus = HertzFoldLocus(zeta, 0.5 * cusp, std::max(b.sigma_star, cusp), options);
+      }
       PlaneFigureOptions figure;
       figure.rig = scales;
-      PlotContactLossPlane(b, locus.ok() ? &locus : nullptr, figure, *plot_);
+      PlotContactLossPlane(b, star_inside && locus.ok() ? &locus : nullptr, figure, *plot_);
     }
     if (json_) {
       nlohmann::json boundary = nlohmann::json::array(), extrema = nlohmann::json::array();
@@ -100,11 +114,20 @@ class ContactLossCommand final : public Command {
                       Num(p.sigma * scales.static_load, 6), Num(p.sigma / std::sqrt(2.0), 8),
                       Num(p.eta_max, 8)});
     }
-    PrintTable(rows);
+    if (b.boundary.empty()) {
+      std::cout << "note: no contact loss in the window for sigma <= --sigma-max = "
+                << Num(sigma_max_) << ": the boundary lies above it there\n";
+    } else {
+      PrintTable(rows);
+    }
     std::cout << "sigma_star = " << Num(b.sigma_star, 12) << " ((Fe)rms/Fs = "
               << Num(b.sigma_star / std::sqrt(2.0), 10) << ", Fe = "
               << Num(b.sigma_star * scales.static_load, 8) << " N) at omega_star = "
               << Num(b.omega_star, 12) << " (" << Num(scales.FrequencyHz(b.omega_star), 10) << " Hz)\n";
+    if (!star_inside) {
+      std::cout << "note: omega_star lies outside the window: the boundary's least value, "
+                   "found where it was traced from near the resonance's peak to the window\n";
+    }
     if (b.sigma_star_error > 0.0) {
       std::cout << "sigma_star extrapolated in the number of harmonics; estimated error "
                 << Num(b.sigma_star_error, 2) << "\n";

@@ -113,6 +113,7 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"contact-loss --zeta -0.005", "--zeta = -0.005"},
       {"contact-loss --omega-min 1.0 --omega-max 0.9", "--omega-max = 0.9"},
       {"contact-loss --sigma-max 0", "--sigma-max = 0"},
+      {"contact-loss --sigma-max 0.01", "--sigma-max = 0.01 lies below the boundary"},
       {"contact-loss --method collocation", "collocation"},
       {"contact-loss --plot plane.pdf", "plane.pdf"},
       {"contact-loss --zeta-min 0.01", "--zeta-max"},
@@ -341,6 +342,30 @@ TEST(Cli, JumpsLocusMeetsAtTheCusp) {
   EXPECT_TRUE(none["locus"].empty());
   EXPECT_TRUE(none["cusp"].is_null());
   EXPECT_FALSE(none["note"].get<std::string>().empty());
+}
+
+TEST(Cli, ContactLossInAWindowAwayFromThePeakSaysWhereSigmaStarLies) {
+  // tests/periodic/contact_loss_test.cc checks these boundaries by shooting; here the CLI
+  // says that omega_star lies outside the window, or that the window has no boundary.
+  const Result above = RunCli("contact-loss --omega-min 1.0 --omega-max 1.2");
+  ASSERT_EQ(above.status, 0) << above.err;
+  EXPECT_NE(above.out.find("note: omega_star lies outside the window"), std::string::npos)
+      << above.out;
+  const Result rig = RunCli("contact-loss --json");
+  const Result above_json = RunCli("contact-loss --omega-min 1.0 --omega-max 1.2 --json");
+  ASSERT_EQ(rig.status, 0) << rig.err;
+  ASSERT_EQ(above_json.status, 0) << above_json.err;
+  const auto j = nlohmann::json::parse(above_json.out);
+  EXPECT_NEAR(j["sigma_star"].get<double>(),
+              nlohmann::json::parse(rig.out)["sigma_star"].get<double>(),
+              1e-11);  // the same minimum, each extrapolated to ~1e-13
+  ASSERT_FALSE(j["boundary"].empty());
+  for (const auto& p : j["boundary"]) EXPECT_GE(p["omega"].get<double>(), 1.0);
+  const Result high = RunCli("contact-loss --omega-min 1.5 --omega-max 3");
+  ASSERT_EQ(high.status, 0) << high.err;
+  EXPECT_NE(high.out.find("note: no contact loss in the window for sigma <= --sigma-max = 1"),
+            std::string::npos)
+      << high.out;
 }
 
 TEST(Cli, ContactLossGivesSigmaStarTheBoundaryAndAPlot) {

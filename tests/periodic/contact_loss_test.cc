@@ -191,6 +191,19 @@ TEST(FoldLocus, InDampingMeetsTheForcingLocusAtTheSameCusp) {
   EXPECT_THROW(HertzFoldLocusInDamping(-0.01, 0.002, 0.008), std::invalid_argument);
 }
 
+// The re-solves' integrator, a hundred times tighter than the boundaries', and their Newton.
+ShootingOptions TightShooting() {
+  ShootingOptions tight;
+  tight.integrator.relative_tolerance = 1e-13;
+  tight.integrator.absolute_tolerance = 1e-15;
+  return tight;
+}
+ContinuationOptions ReSolveNewton() {
+  ContinuationOptions newton;
+  newton.newton_tolerance = 1e-10;
+  return newton;
+}
+
 TEST(ContactLossBoundary, EveryPointGrazesByADirectShootingSolve) {
   const double zeta = 0.005;
   std::vector<double> sigma_star, omega_star;
@@ -209,11 +222,8 @@ TEST(ContactLossBoundary, EveryPointGrazesByADirectShootingSolve) {
     // runs along the jump-down fold (just above sigma_star), so only points with that value
     // above 1e-2 are re-solved, to a Newton tolerance of 1e-10; (b) for shooting, the
     // boundary's own orbit integrated over one period: periodic and grazing to 1e-9.
-    ShootingOptions tight;
-    tight.integrator.relative_tolerance = 1e-13;
-    tight.integrator.absolute_tolerance = 1e-15;
-    ContinuationOptions newton;
-    newton.newton_tolerance = 1e-10;
+    const ShootingOptions tight = TightShooting();
+    const ContinuationOptions newton = ReSolveNewton();
     double worst = 0.0, worst_periodicity = 0.0, worst_own = 0.0;
     int at_fold = 0;
     double worst_at = 0.0;
@@ -264,6 +274,90 @@ TEST(ContactLossBoundary, EveryPointGrazesByADirectShootingSolve) {
   // flat, so sigma_star moves by far less (3e-11 measured) and omega_star by ~1e-8.
   EXPECT_NEAR(sigma_star[0], sigma_star[1], 1e-9);
   EXPECT_NEAR(omega_star[0], omega_star[1], 1e-7);
+}
+
+// |eta_min + 3/2| of harmonic balance boundary points re-solved by shooting at their (omega,
+// sigma), integrator 1e-13, where monodromy - I is well conditioned (see the test above).
+double WorstShootingGrazingError(const ContactLossBoundary& b, double zeta, int* solved) {
+  *solved = 0;
+  const HertzContact model(zeta);
+  const ShootingOptions tight = TightShooting();
+  const ContinuationOptions newton = ReSolveNewton();
+  double worst = 0.0;
+  for (size_t i = 0; i < b.boundary.size(); i += 4) {
+    const LocusPoint& p = b.boundary[i];
+    HarmonicBalanceOptions h;
+    h.harmonics = (static_cast<int>(p.state.size()) - 1) / 2;
+    h.min_harmonics = 1;
+    h.max_harmonics = std::max(h.harmonics, 128);
+    const HarmonicBalance series(model, HertzContact::Load(p.sigma, 0.0), h);
+    Vector x(2);
+    x << series.SeriesValue(p.state, 0, 0.0), p.omega * series.SeriesValue(p.state, 0, 0.0, 1);
+    const Shooting direct(model, HertzContact::Load(p.sigma, 0.0), tight);
+    Vector r;
+    Matrix jacobian;
+    if (!direct.Evaluate(x, p.omega, &r, &jacobian, nullptr)) return INFINITY;
+    if (Eigen::JacobiSVD<Matrix>(jacobian).singularValues().minCoeff() < 1e-2) continue;
+    if (!SolveAtFixedLambda(direct, p.omega, &x, newton)) return INFINITY;
+    worst = std::max(worst, std::abs(direct.Analyse(x, p.omega).q0_min + 1.5));
+    ++*solved;
+  }
+  return worst;
+}
+
+TEST(ContactLossBoundary, WindowsAwayFromThePeakAreReachedFromIt) {
+  // A window above, below or within a hair of omega_star: the start is searched around the
+  // resonance's peak and the boundary traced from there into the window (these had exited 3:
+  // no grazing orbit in the window, no minimum in it, or no Newton start at its lower end).
+  const double zeta = 0.005;
+  const ContactLossBoundary whole = HertzContactLossBoundary(zeta);
+  ASSERT_TRUE(whole.ok()) << whole.summary.BriefReport();
+  struct Window {
+    double lo, hi;
+  };
+  for (const Window w :
+       {Window{1.0, 1.2}, Window{0.8, 0.9}, Window{0.953, 0.96}, Window{1.5, 3.0}}) {
+    TwoParameterOptions options;
+    options.omega_min = w.lo;
+    options.omega_max = w.hi;
+    const ContactLossBoundary b = HertzContactLossBoundary(zeta, options);
+    ASSERT_TRUE(b.ok()) << w.lo << " " << b.summary.BriefReport();
+    // The same minimum, extrapolated alike (each to ~1e-13, its estimate).
+    EXPECT_NEAR(b.sigma_star, whole.sigma_star, 1e-11) << w.lo;
+    for (const LocusPoint& p : b.boundary) {
+      EXPECT_GE(p.omega, w.lo);
+      EXPECT_LE(p.omega, w.hi);
+    }
+    for (const LocusPoint& e : b.extrema) {
+      EXPECT_TRUE((e.omega >= w.lo && e.omega <= w.hi) || e.omega == b.omega_star) << e.omega;
+    }
+    if (w.lo == 1.5) {
+      EXPECT_TRUE(b.boundary.empty());  // sigma_c > sigma_max = 1 up there
+      continue;
+    }
+    ASSERT_GE(b.boundary.size(), 8u) << w.lo;
+    // Grazing by shooting, to harmonic balance's truncation at grazing (as above).
+    int solved = 0;
+    const double worst = WorstShootingGrazingError(b, zeta, &solved);
+    std::printf("[%g, %g]: %zu points, %d re-solved by shooting, worst |eta_min + 3/2| %.2e\n",
+                w.lo, w.hi, b.boundary.size(), solved, worst);
+    EXPECT_LT(worst, 1e-7) << w.lo;
+    EXPECT_GE(solved, 2) << w.lo;
+  }
+  // Below sigma_star nothing grazes: no start, and said so.
+  TwoParameterOptions low;
+  low.sigma_max = 0.5 * whole.sigma_star;
+  const ContactLossBoundary none = HertzContactLossBoundary(zeta, low);
+  EXPECT_FALSE(none.ok());
+  EXPECT_FALSE(none.grazing_found);
+  // A sigma_max between sigma_star and its small-damping estimate's search start (heavy
+  // damping, where the estimate runs high) is searched itself.
+  TwoParameterOptions between;
+  between.sigma_max = 0.66;
+  const ContactLossBoundary heavy = HertzSigmaStar(0.25, between);
+  ASSERT_TRUE(heavy.ok()) << heavy.summary.BriefReport();
+  EXPECT_LT(heavy.sigma_star, 0.66);
+  EXPECT_GT(1.02 * heavy.small_damping_estimate, 0.66);
 }
 
 TEST(SigmaStar, ScalesWithZetaAsTheEnergyBalancePredicts) {

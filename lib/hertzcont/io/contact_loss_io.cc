@@ -35,8 +35,22 @@ void PlotContactLossPlane(const ContactLossBoundary& b, const FoldLocus* locus,
     }
     if (locus->has_cusp) cusp << Full(locus->cusp.omega) << " " << Full(locus->cusp.sigma) << "\n";
   }
+  // A boundary traced in a window away from omega_star (ContactLossBoundary) is drawn over
+  // its own extent, up to its highest point: the picture around sigma_star would not show it.
+  double b_lo = INFINITY, b_hi = -INFINITY, s_lo = INFINITY, s_hi = 0.0;
+  for (const LocusPoint& p : b.boundary) {
+    b_lo = std::min(b_lo, p.omega);
+    b_hi = std::max(b_hi, p.omega);
+    s_lo = std::min(s_lo, p.sigma);
+    s_hi = std::max(s_hi, p.sigma);
+  }
+  const bool away = !b.boundary.empty() && (b.omega_star < b_lo || b.omega_star > b_hi);
+  if (away) {
+    top = 1.15 * s_hi;
+    locus = nullptr;  // the fold locus lies about the peak, outside this window
+  }
   // The window: where the boundary is below the top, and the whole fold locus, padded.
-  double x_lo = b.omega_star, x_hi = b.omega_star;
+  double x_lo = away ? b_lo : b.omega_star, x_hi = away ? b_hi : b.omega_star;
   const auto widen = [&](double omega, double sigma) {
     if (sigma > top) return;
     x_lo = std::min(x_lo, omega);
@@ -61,8 +75,8 @@ void PlotContactLossPlane(const ContactLossBoundary& b, const FoldLocus* locus,
   }
   // Region labels: below the cusp one orbit; between the folds hysteresis; above the boundary
   // contact loss.
-  const double w = b.omega_star;
-  script << "set label 1 'contact loss' at " << Full(w) << "," << Full(0.8 * top)
+  const double w = away ? 0.5 * (b_lo + b_hi) : b.omega_star;
+  script << "set label 1 'contact loss' at " << Full(w) << "," << Full((away ? 0.92 : 0.8) * top)
          << " center font ',13' tc rgb '#b03a2e'\n";
   if (locus != nullptr && locus->has_cusp) {
     const double s_mid = 0.5 * (locus->cusp.sigma + b.sigma_star);
@@ -86,8 +100,8 @@ void PlotContactLossPlane(const ContactLossBoundary& b, const FoldLocus* locus,
     script << "set label 3 'one stable orbit' at " << Full(locus->cusp.omega) << ","
            << Full(0.4 * locus->cusp.sigma) << " center font ',13' tc rgb '#1e8449'\n";
   } else {
-    script << "set label 3 'no contact loss' at " << Full(w) << "," << Full(0.4 * b.sigma_star)
-           << " center font ',13' tc rgb '#1e8449'\n";
+    script << "set label 3 'no contact loss' at " << Full(w) << ","
+           << Full(0.4 * (away ? s_lo : b.sigma_star)) << " center font ',13' tc rgb '#1e8449'\n";
   }
   script << "$boundary << EOD\n" << boundary.str() << "EOD\n";
   script << "$star << EOD\n" << star.str() << "EOD\n";
@@ -96,7 +110,7 @@ void PlotContactLossPlane(const ContactLossBoundary& b, const FoldLocus* locus,
   script << "$cusp << EOD\n" << cusp.str() << "\nEOD\n";
   script << "plot $boundary with lines lw 2.5 lc rgb '#b03a2e' title 'contact-loss boundary "
             "{/Symbol s}_c({/Symbol w})'";
-  script << ", $star with points pt 7 ps 1.6 lc rgb '#b03a2e' title '{/Symbol s}_*'";
+  if (!away) script << ", $star with points pt 7 ps 1.6 lc rgb '#b03a2e' title '{/Symbol s}_*'";
   if (!down.str().empty()) {
     script << ", $down with lines lw 2 lc rgb '#1f4e99' title 'jump-down fold'";
   }

@@ -484,17 +484,35 @@ namespace {
 // orbit (near the peak, close to the boundary's minimum). If that forcing is still below the
 // boundary (the estimate is low at large damping), it grows by half until sigma_max. False if
 // no grazing orbit is found.
+// The search runs in the window; `around_peak`, from below the resonance to past its peak
+// whatever the window (the boundary is then traced from there into it): for windows near,
+// above or below the resonance ([0.95, 0.96] had failed at its linear-response start, [1, 1.2]
+// and [0.3, 0.6] found no grazing orbit or no minimum).
 bool FirstGrazingOrbit(double zeta, const TwoParameterOptions& options, double estimate,
-                       HertzOrbits* orbits, Vector* u, double* omega, double* sigma,
-                       ContactLossBoundary* result) {
+                       bool around_peak, HertzOrbits* orbits, Vector* u, double* omega,
+                       double* sigma, ContactLossBoundary* result) {
   const double omega_peak = ExactBackbone(1.5).omega0;
-  const double omega_start = std::max(options.omega_min, omega_peak - 0.1 - 10.0 * zeta);
-  const double omega_end = options.omega_max;
+  const double below = omega_peak - 0.1 - 10.0 * zeta;
+  double omega_start = std::max(options.omega_min, below);
+  double omega_end = options.omega_max;
+  if (around_peak) {
+    omega_start = std::max(below, 0.5 * omega_peak);
+    omega_end = std::max(omega_end, omega_peak + 0.05);
+  }
+  if (!(omega_start < omega_end)) {
+    Fail("the window omega in [" + FormatValue(options.omega_min) + ", " +
+             FormatValue(options.omega_max) + "] lies below the search's start " +
+             FormatValue(omega_start),
+         &result->summary);
+    return false;
+  }
   // The search needs no more accuracy than a Newton start: a coarse truncation.
   TwoParameterOptions coarse = options;
   coarse.harmonic_balance.truncation_tolerance =
       std::max(options.harmonic_balance.truncation_tolerance, 1e-6);
-  for (double s = 1.02 * estimate; s <= options.sigma_max; s *= 1.5) {
+  // The estimate runs high at large damping (1.033 sigma_star at zeta = 0.25): a sigma_max
+  // between the two is tried itself.
+  for (double s = std::min(1.02 * estimate, options.sigma_max); s <= options.sigma_max; s *= 1.5) {
     HertzOrbits start(zeta, coarse, s);
     ContinuationOptions c = options.continuation;
     // The path to the grazing orbit is not output: large steps, and its folds are not
@@ -524,9 +542,11 @@ bool FirstGrazingOrbit(double zeta, const TwoParameterOptions& options, double e
       return true;
     }
   }
-  Fail("no grazing orbit for omega in [" + FormatValue(omega_start) + ", " + FormatValue(omega_end) +
-           "] and sigma <= " + FormatValue(options.sigma_max),
+  Fail("no grazing orbit for omega in [" + FormatValue(omega_start) + ", " +
+           FormatValue(omega_end) + "] and sigma <= " + FormatValue(options.sigma_max) +
+           " (the small-damping estimate of sigma_star: " + FormatValue(estimate) + ")",
        &result->summary);
+  result->grazing_found = false;
   return false;
 }
 
@@ -584,8 +604,8 @@ bool ExtrapolateSigmaStar(double zeta, const TwoParameterOptions& options, const
   return std::isfinite(second);
 }
 
-ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& options,
-                                  bool whole_curve) {
+ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& options, bool whole_curve,
+                                  bool around_peak) {
   std::string why;
   RequireArgument(CheckField(std::isfinite(zeta) && zeta > 0.0, "zeta", zeta, "be > 0", &why), why);
   RequireValid(options, "TwoParameterOptions");
@@ -605,10 +625,18 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
   double omega0 = 0.0, sigma0 = 0.0;
   Vector u0;
   HertzOrbits orbits(zeta, run_options, 1.0);
-  if (!FirstGrazingOrbit(zeta, run_options, result.small_damping_estimate, &orbits, &u0, &omega0,
-                         &sigma0, &result)) {
+  if (!FirstGrazingOrbit(zeta, run_options, result.small_damping_estimate, around_peak, &orbits,
+                         &u0, &omega0, &sigma0, &result)) {
     return result;
   }
+  // A start outside the window (around_peak): traced in a window widened to reach it, and
+  // the points outside the asked one dropped; sigma_star may then lie outside.
+  const bool widened = omega0 < options.omega_min || omega0 > options.omega_max;
+  const double lo = widened ? std::min(options.omega_min, omega0 - 0.05) : options.omega_min;
+  const double hi = widened ? std::max(options.omega_max, omega0 + 0.05) : options.omega_max;
+  const auto inside = [&](double omega) {
+    return omega >= options.omega_min && omega <= options.omega_max;
+  };
   // The search ran on a coarse truncation: refine the start to the requested one (the
   // continuation adapts only the points after it).
   for (int pass = 0; pass < 4 && orbits.orbit().AdaptOrbit(u0, AdaptPurpose::kEventPoint); ++pass) {
@@ -628,17 +656,21 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
       c.stop_after_folds = 1;
       c.max_step = std::max(c.max_step, ContinuationOptions{}.max_step);
     }
-    OmegaWindow window(options.omega_min, options.omega_max);
+    OmegaWindow window(lo, hi);
     const Branch run = Continue(system, z0, sigma0, c, &window);
     Accumulate(run.summary, &result.summary);
     const Event* first = nullptr;
     std::vector<BranchPoint> points = RunPoints(run, !whole_curve, &first);
+    // omega is a point's last unknown (its orbit's size follows its discretisation).
+    const auto omega_of = [](const BranchPoint& p) { return p.u[p.u.size() - 1]; };
     if (!points.empty()) {
-      const double last_omega = points.back().u[n];
-      if (last_omega < options.omega_min || last_omega > options.omega_max) points.pop_back();
+      const double last_omega = omega_of(points.back());
+      if (last_omega < lo || last_omega > hi) points.pop_back();
     }
     std::vector<LocusPoint> side;
-    for (const BranchPoint& p : points) side.push_back(MakeLocusPoint(orbits, p, "", {false, zeta}));
+    for (const BranchPoint& p : points) {
+      if (inside(omega_of(p))) side.push_back(MakeLocusPoint(orbits, p, "", {false, zeta}));
+    }
     sides.push_back(side);
     for (const Event& e : run.events) {
       if (e.type != EventType::kFold) continue;
@@ -652,7 +684,9 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
   }
   result.boundary.assign(sides[0].rbegin(), sides[0].rend());
   if (sides.size() == 2 && !sides[1].empty()) {
-    result.boundary.insert(result.boundary.end(), sides[1].begin() + 1, sides[1].end());
+    // Both sides begin at the start, unless it lay outside the window (dropped from both).
+    result.boundary.insert(result.boundary.end(), sides[1].begin() + (widened ? 0 : 1),
+                           sides[1].end());
   }
   std::sort(result.extrema.begin(), result.extrema.end(),
             [](const LocusPoint& a, const LocusPoint& b) { return a.omega < b.omega; });
@@ -670,6 +704,16 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
   }
   result.sigma_star = minimum->sigma;
   result.omega_star = minimum->omega;
+  if (widened) {
+    // Outside the window only sigma_star's minimum stays (it may lie there).
+    const LocusPoint star = *minimum;
+    std::erase_if(result.extrema, [&](const LocusPoint& e) {
+      return !inside(e.omega) && !(e.omega == star.omega && e.sigma == star.sigma);
+    });
+    minimum = &*std::find_if(
+        result.extrema.begin(), result.extrema.end(),
+        [&](const LocusPoint& e) { return e.omega == star.omega && e.sigma == star.sigma; });
+  }
   if (extrapolate && result.ok() &&
       !ExtrapolateSigmaStar(zeta, options, minimum->state, minimum->omega, minimum->sigma,
                             &result.sigma_star, &result.sigma_star_error)) {
@@ -684,9 +728,20 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
 // grows like 1/zeta near resonance: at zeta = 0.001 and rtol 1e-12 the grazing system's start
 // stalled above its tolerance. A start that fails so is retried once at a tenth of the
 // integrator's tolerances (measured: rtol 1e-13 starts at zeta = 0.001), and the summary says so.
+// A trace that fails from a start in the window is tried again from a search around the
+// resonance's peak (FirstGrazingOrbit): windows away from the peak. The first failure's
+// account is kept when both fail and the search did not get as far.
+ContactLossBoundary TraceBoundaryAroundPeak(double zeta, const TwoParameterOptions& options,
+                                            bool whole_curve) {
+  ContactLossBoundary in_window = TraceBoundary(zeta, options, whole_curve, false);
+  if (in_window.ok()) return in_window;
+  ContactLossBoundary around = TraceBoundary(zeta, options, whole_curve, true);
+  return around.ok() || !around.boundary.empty() || in_window.boundary.empty() ? around : in_window;
+}
+
 ContactLossBoundary TraceBoundaryRetrying(double zeta, const TwoParameterOptions& options,
                                           bool whole_curve) {
-  ContactLossBoundary result = TraceBoundary(zeta, options, whole_curve);
+  ContactLossBoundary result = TraceBoundaryAroundPeak(zeta, options, whole_curve);
   const IntegratorOptions& integrator = options.shooting.integrator;
   if (options.method != PeriodicMethod::kShooting ||
       result.summary.termination != ContinuationTermination::kInitialPointFailed ||
@@ -696,7 +751,7 @@ ContactLossBoundary TraceBoundaryRetrying(double zeta, const TwoParameterOptions
   TwoParameterOptions tighter = options;
   tighter.shooting.integrator.relative_tolerance = 0.1 * integrator.relative_tolerance;
   tighter.shooting.integrator.absolute_tolerance = 0.1 * integrator.absolute_tolerance;
-  ContactLossBoundary retried = TraceBoundary(zeta, tighter, whole_curve);
+  ContactLossBoundary retried = TraceBoundaryAroundPeak(zeta, tighter, whole_curve);
   if (!retried.ok()) return result;
   retried.summary.message = "retried at rtol " +
                             FormatValue(tighter.shooting.integrator.relative_tolerance) +

@@ -94,11 +94,17 @@ struct ContactLossBoundary {
   /// Estimated absolute error of sigma_star where it was extrapolated in H (else 0): the
   /// difference of the last two extrapolations, which bounds the last one's error.
   double sigma_star_error{};
+  /// False when no orbit grazes for any sigma <= sigma_max tried (sigma_max below sigma_star):
+  /// the search for a start failed without a numerical cause (summary.message says so).
+  bool grazing_found{true};
   ContinuationSummary summary;
   bool ok() const { return summary.ok(); }
 };
 
-/// The boundary for omega in [omega_min, omega_max] and sigma <= sigma_max.
+/// The boundary for omega in [omega_min, omega_max] and sigma <= sigma_max. sigma_star is the
+/// boundary's least value even where it lies outside the window: a window away from the
+/// resonance's peak is reached by tracing the boundary from a start near the peak, and
+/// `boundary` holds the window's points only (none where it lies above sigma_max there).
 ContactLossBoundary HertzContactLossBoundary(double zeta, const TwoParameterOptions& options = {});
 
 /// sigma_star and omega_star only: from the first grazing orbit straight down the boundary to
