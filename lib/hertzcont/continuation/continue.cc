@@ -30,6 +30,21 @@ const char* TerminationName(ContinuationTermination t) {
   return "?";
 }
 
+// y -= A x (A column-major), column by column in whole AVX2 vectors where the machine has
+// them: Eigen's product is built for SSE2 here (the library is not compiled for one machine),
+// and the decoupled solves' coupling products through it had been 3 % of the benchmark
+// curve's time.
+__attribute__((target_clones("avx2", "default"))) void SubtractProduct(const Matrix& a,
+                                                                       const double* x,
+                                                                       double* __restrict y) {
+  const Eigen::Index rows = a.rows();
+  for (Eigen::Index j = 0; j < a.cols(); ++j) {
+    const double* __restrict column = a.data() + j * rows;
+    const double xj = x[j];
+    for (Eigen::Index i = 0; i < rows; ++i) y[i] -= xj * column[i];
+  }
+}
+
 // The bordered matrix's factorisation: dense partial-pivot LU (our unblocked one up to
 // kSmallLuMax unknowns, where it is 1.5-2x faster than Eigen's blocked one; Eigen's above), or
 // sparse LU (COLAMD ordering) for large systems that are mostly zeros (e.g. harmonic balance of
@@ -126,8 +141,8 @@ struct BorderedSolver {
     }
     coupling = a.block(0, coupled, coupled, m);
     border_tail = row.segment(coupled, m);
-    reduced_column.resize(coupled);
-    reduced_column.noalias() = column.head(coupled) - coupling * eliminated;
+    reduced_column = column.head(coupled);
+    SubtractProduct(coupling, eliminated.data(), reduced_column.data());
     reduced_row.resize(coupled + 1);
     reduced_row.head(coupled) = row.head(coupled);
     reduced_row[coupled] = row[n] - border_tail.dot(eliminated);
@@ -145,7 +160,8 @@ struct BorderedSolver {
       tail[i + 1] = b[2] * r0 + b[3] * r1;
     }
     reduced_rhs.resize(core + 1);
-    reduced_rhs.head(core).noalias() = rhs.head(core) - coupling * tail;
+    reduced_rhs.head(core) = rhs.head(core);
+    SubtractProduct(coupling, tail.data(), reduced_rhs.data());
     reduced_rhs[core] = rhs[n] - border_tail.dot(tail);
     small.solve(reduced_rhs, &reduced_x);
     x->resize(n + 1);
