@@ -482,8 +482,7 @@ namespace {
 // A grazing orbit to start from: the frequency response at a forcing just above the
 // small-damping estimate of sigma_star, traced from below resonance to its first grazing
 // orbit (near the peak, close to the boundary's minimum). If that forcing is still below the
-// boundary (the estimate is low at large damping), it grows by half until sigma_max. False if
-// no grazing orbit is found.
+// boundary, it grows by half until sigma_max. False if no grazing orbit is found.
 // The search runs in the window; `around_peak`, from below the resonance to past its peak
 // whatever the window (the boundary is then traced from there into it): for windows near,
 // above or below the resonance ([0.95, 0.96] had failed at its linear-response start, [1, 1.2]
