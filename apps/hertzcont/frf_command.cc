@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "hertzcont/analytic/contact_loss_estimate.h"
 #include "hertzcont/io/frequency_response_io.h"
 #include "hertzcont/periodic/contact_loss.h"
 #include "hertzcont/periodic/frequency_response.h"
@@ -666,7 +667,20 @@ class JumpsCommand final : public ResponseCommandBase {
     options.omega_max = 1.5;
     const FoldLocus locus = in_zeta ? HertzFoldLocusInDamping(sigma, *lo, *hi, options)
                                     : HertzFoldLocus(zeta, *lo, *hi, options);
-    if (!locus.ok()) throw NotConverged(locus.summary.BriefReport());
+    if (!locus.ok()) {
+      // Harmonic balance's usual failure here: a start or a locus whose orbits lose contact
+      // (beyond sigma ~ sigma_star(zeta), where it converges only algebraically).
+      const bool contact_loss =
+          in_zeta ? sigma > SmallDampingSigmaStar(*lo) : *hi > SmallDampingSigmaStar(zeta);
+      std::string advice;
+      if (method_ != "shooting" && contact_loss) {
+        advice = in_zeta ? " (at zeta below sigma / 2.66 the orbits lose contact, where harmonic "
+                           "balance converges only algebraically: raise --zeta-min)"
+                         : " (above sigma ~ 2.66 zeta the orbits lose contact, where harmonic "
+                           "balance converges only algebraically: use --method shooting)";
+      }
+      throw NotConverged(locus.summary.BriefReport() + advice);
+    }
     const auto point_json = [&](const LocusPoint& p) {
       nlohmann::json j = {{"sigma", p.sigma},
                           {"zeta", p.zeta},

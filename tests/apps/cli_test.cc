@@ -368,6 +368,17 @@ TEST(Cli, ContactLossInAWindowAwayFromThePeakSaysWhereSigmaStarLies) {
       << high.out;
 }
 
+TEST(Cli, AFoldLocusInContactLossByHarmonicBalanceSaysWhatToDo) {
+  // The rig's zeta = 0.0086: sigma_star ~ 0.023, and from sigma = 0.05 the orbits impact.
+  const Result in_sigma = RunCli("jumps --sigma-min 0.05 --sigma-max 0.2");
+  EXPECT_EQ(in_sigma.status, 3) << in_sigma.err;
+  EXPECT_NE(in_sigma.err.find("use --method shooting"), std::string::npos) << in_sigma.err;
+  EXPECT_TRUE(in_sigma.out.empty());
+  const Result in_zeta = RunCli("jumps --zeta-min 0.0005 --zeta-max 0.001 --sigma 0.013");
+  EXPECT_EQ(in_zeta.status, 3) << in_zeta.err;
+  EXPECT_NE(in_zeta.err.find("raise --zeta-min"), std::string::npos) << in_zeta.err;
+}
+
 TEST(Cli, ContactLossGivesSigmaStarTheBoundaryAndAPlot) {
   const std::string plot = ::testing::TempDir() + "plane.png";
   const Result r = RunCli("contact-loss --zeta 0.005 --omega-min 0.9 --omega-max 1.0 --json --plot " + plot);

@@ -159,6 +159,26 @@ TEST(FoldLocus, CuspApproachesTheMultipleScalesCuspAtSmallDamping) {
   EXPECT_LT(sigma_errors.back(), 0.01);
 }
 
+TEST(FoldLocus, PastTheCuspWithAFoldOutsideTheWindowSaysSo) {
+  // The benchmark curve's folds lie at 0.95638 and 0.98339 (AUTO-07p): in omega in [0.97, 1.5]
+  // only the upper one. Past the cusp's forcing (multiple scales: 0.00855 at zeta = 0.005)
+  // the note had said the window "lies below the cusp's forcing".
+  TwoParameterOptions options;
+  options.omega_min = 0.97;
+  options.omega_max = 1.5;
+  const FoldLocus locus = HertzFoldLocus(0.005, 0.012, 0.013, options);
+  ASSERT_TRUE(locus.ok()) << locus.summary.BriefReport();
+  EXPECT_TRUE(locus.points.empty());
+  EXPECT_NE(locus.note.find("past the cusp's forcing"), std::string::npos) << locus.note;
+  EXPECT_NE(locus.note.find("one in the window, the other outside it"), std::string::npos)
+      << locus.note;
+  // Below the cusp the note stays as it was.
+  const FoldLocus below = HertzFoldLocus(0.005, 0.004, 0.006);
+  ASSERT_TRUE(below.ok()) << below.summary.BriefReport();
+  EXPECT_NE(below.note.find("the window lies below the cusp's forcing"), std::string::npos)
+      << below.note;
+}
+
 TEST(FoldLocus, InDampingMeetsTheForcingLocusAtTheSameCusp) {
   // Two different continuations of the same codimension-2 point: the cusp of the locus in
   // sigma at zeta = 0.005 must be the cusp of the locus in zeta at that cusp's sigma.

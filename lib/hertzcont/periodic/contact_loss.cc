@@ -300,6 +300,7 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
   if (const double end = parameter.is_zeta ? lo : hi; end != starts[0]) starts.push_back(end);
   Branch curve;
   double lambda0 = NAN;
+  long folds_found = 0;  // on the last curve tried (the one with the most hysteresis)
   for (double l : starts) {
     HertzOrbits trial(zeta_at(l), options, sigma_at(l));
     ContinuationOptions c = options.continuation;
@@ -311,6 +312,7 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
     Accumulate(curve.summary, &locus.summary);
     const auto folds = std::count_if(curve.events.begin(), curve.events.end(),
                                      [](const Event& e) { return e.type == EventType::kFold; });
+    folds_found = folds;
     if (folds == 2) {
       lambda0 = l;
       break;
@@ -326,17 +328,26 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
         std::snprintf(text, sizeof text, "%.4g", value);
         return std::string(text);
       };
-      locus.note =
-          "no two folds in omega in [" + FormatValue(options.omega_min) + ", " +
-          FormatValue(options.omega_max) + "] at " + parameter.name() + " = " +
-          FormatValue(starts[0]) +
-          (starts.size() > 1 ? " or " + FormatValue(starts[1]) : std::string()) +
-          ": the window lies " +
-          (parameter.is_zeta ? "above the cusp's damping (multiple scales: zeta = " +
-                                   estimate(ForcedMultipleScales::CuspZeta(parameter.fixed))
-                             : "below the cusp's forcing (multiple scales: sigma = " +
-                                   estimate(ForcedMultipleScales::CuspSigma(parameter.fixed))) +
-          ")";
+      // Past the cusp (the start with the most hysteresis tried last), fewer than two folds
+      // means one lies outside the window: at sigma = 0.05, zeta = 0.0086 the orbits impact
+      // and the jump-down fold lies below omega = 0.6.
+      const double cusp = parameter.is_zeta ? ForcedMultipleScales::CuspZeta(parameter.fixed)
+                                            : ForcedMultipleScales::CuspSigma(parameter.fixed);
+      const double most = starts.back();
+      const bool past_cusp = parameter.is_zeta ? most < cusp : most > cusp;
+      const std::string cusp_text =
+          std::string(parameter.is_zeta ? "the cusp's damping (multiple scales: zeta = "
+                                        : "the cusp's forcing (multiple scales: sigma = ") +
+          estimate(cusp) + ")";
+      locus.note = "no two folds in omega in [" + FormatValue(options.omega_min) + ", " +
+                   FormatValue(options.omega_max) + "] at " + parameter.name() + " = " +
+                   FormatValue(starts[0]) +
+                   (starts.size() > 1 ? " or " + FormatValue(starts[1]) : std::string()) +
+                   (past_cusp ? ", past " + cusp_text + ": " +
+                                    (folds_found == 1 ? "one in the window, the other outside it"
+                                                      : "none in the window")
+                              : std::string(": the window lies ") +
+                                    (parameter.is_zeta ? "above " : "below ") + cusp_text);
     }
     return locus;
   }
