@@ -769,9 +769,14 @@ class FloquetCommand final : public ResponseCommandBase {
     const FrequencyResponseOptions options = Options(omega_min, omega_max);
     int failures = 0;
     const std::vector<ResponsePoint> orbits = HertzSteadyStatesAt(sigma, zeta, omega_, options, &failures);
-    if (orbits.empty() || failures > 0) {
+    if (failures > 0) {
       throw NotConverged(std::to_string(failures) +
                          " of the orbits at omega = " + FormatValue(omega_) + " did not converge");
+    }
+    if (orbits.empty()) {
+      throw NotConverged(
+          "no orbit at omega = " + FormatValue(omega_) +
+          ": neither curve, traced from --omega-min or from --omega-max, reached it");
     }
     if (json_) {
       nlohmann::json list = nlohmann::json::array();

@@ -443,5 +443,34 @@ TEST(FrequencyResponse, HarmonicBalanceDeepInContactLossStallsInsteadOfCreeping)
   EXPECT_NE(why.find("stall_points"), std::string::npos);
 }
 
+TEST(SteadyStatesAt, AnOmegaTheBranchFromBelowNeverReachesIsFoundFromAbove) {
+  // sigma = 0.3, zeta = 0.0086: the branch traced up from omega = 0.6 impacts, folds at
+  // 0.836 and runs back out of the window; omega = 2 lies on the branch from above (it had
+  // returned no orbit, and `floquet` exited 3 saying "0 of the orbits did not converge").
+  const double sigma = 0.3, zeta = 0.008633336003, omega = 2.0;
+  FrequencyResponseOptions options;
+  options.omega_min = 0.6;
+  options.omega_max = 2.5;
+  int failures = -1;
+  const std::vector<ResponsePoint> orbits =
+      HertzSteadyStatesAt(sigma, zeta, omega, options, &failures);
+  EXPECT_EQ(failures, 0);
+  ASSERT_EQ(orbits.size(), 1u);
+  // Periodic when integrated again at a hundred times the tolerance (independent of the
+  // solve's own integration): the shooting residual is the state's change over one period.
+  const HertzContact model(zeta);
+  ShootingOptions tight;
+  tight.integrator.relative_tolerance = 1e-13;
+  tight.integrator.absolute_tolerance = 1e-15;
+  const Shooting again(model, HertzContact::Load(sigma, 0.0), tight);
+  Vector residual;
+  ASSERT_TRUE(again.Evaluate(orbits[0].harmonics, omega, &residual, nullptr, nullptr));
+  EXPECT_LT(residual.lpNorm<Eigen::Infinity>(), 1e-8);
+  // Far above resonance the response is the linear one to O(sigma^2): amplitude about
+  // sigma / |1 - omega^2| = 0.1 (0.0995 measured), and it keeps contact.
+  EXPECT_NEAR(0.5 * (orbits[0].orbit.eta_max - orbits[0].orbit.eta_min), sigma / 3.0, 0.01);
+  EXPECT_FALSE(orbits[0].contact_loss);
+}
+
 }  // namespace
 }  // namespace hertzcont

@@ -515,29 +515,44 @@ std::vector<ResponsePoint> HertzSteadyStatesAt(double sigma, double zeta, double
   FrequencyResponseOptions trace = options;
   trace.method = PeriodicMethod::kShooting;
   trace.stability = false;
-  const FrequencyResponse curve = HertzFrequencyResponse(sigma, zeta, trace);
   const HertzContact model(zeta);
   const Shooting problem(model, HertzContact::Load(sigma, 0.0), options.shooting);
   std::vector<ResponsePoint> orbits;
   int failed = 0;
-  for (size_t i = 0; i + 1 < curve.points.size(); ++i) {
-    const ResponsePoint& a = curve.points[i];
-    const ResponsePoint& b = curve.points[i + 1];
-    if ((a.omega - omega) * (b.omega - omega) > 0.0 || a.omega == b.omega) continue;
-    if (b.omega == omega && i + 2 < curve.points.size()) continue;  // counted with the next segment
-    const double x = (omega - a.omega) / (b.omega - a.omega);
-    Vector u = (1.0 - x) * a.harmonics + x * b.harmonics;
-    if (!SolveAtFixedLambda(problem, omega, &u, options.continuation)) {
-      ++failed;
-      continue;
+  // The curve from omega_min, and, unless it ran through to omega_max, the one from omega_max:
+  // far past the cusp the branch from below can fold back out of the window before omega
+  // (sigma = 0.3, zeta = 0.0086: up to its fold at 0.836 and back to 0.6), leaving the
+  // orbits above to the branch from above. An orbit both reach is kept once.
+  for (const bool from_above : {false, true}) {
+    trace.from_above = from_above;
+    const FrequencyResponse curve = HertzFrequencyResponse(sigma, zeta, trace);
+    for (size_t i = 0; i + 1 < curve.points.size(); ++i) {
+      const ResponsePoint& a = curve.points[i];
+      const ResponsePoint& b = curve.points[i + 1];
+      if ((a.omega - omega) * (b.omega - omega) > 0.0 || a.omega == b.omega) continue;
+      if (b.omega == omega && i + 2 < curve.points.size())
+        continue;  // counted with the next segment
+      const double x = (omega - a.omega) / (b.omega - a.omega);
+      Vector u = (1.0 - x) * a.harmonics + x * b.harmonics;
+      if (!SolveAtFixedLambda(problem, omega, &u, options.continuation)) {
+        ++failed;
+        continue;
+      }
+      // The same orbit to far more than the solve's noise (about 1e-9 here).
+      const bool known = std::any_of(orbits.begin(), orbits.end(), [&](const ResponsePoint& p) {
+        return (p.harmonics - u).lpNorm<Eigen::Infinity>() <=
+               1e-6 * (1.0 + u.lpNorm<Eigen::Infinity>());
+      });
+      if (known) continue;
+      ResponsePoint point;
+      point.omega = omega;
+      point.orbit = SummaryOf(model, problem.Analyse(u, omega));
+      point.contact_loss = point.orbit.min_gap <= 0.0;
+      point.harmonics = u;
+      AddShootingStability(problem, u, omega, &point);
+      orbits.push_back(std::move(point));
     }
-    ResponsePoint point;
-    point.omega = omega;
-    point.orbit = SummaryOf(model, problem.Analyse(u, omega));
-    point.contact_loss = point.orbit.min_gap <= 0.0;
-    point.harmonics = u;
-    AddShootingStability(problem, u, omega, &point);
-    orbits.push_back(std::move(point));
+    if (!curve.points.empty() && curve.points.back().omega == options.omega_max) break;
   }
   std::sort(orbits.begin(), orbits.end(), [](const auto& p, const auto& q) {
     return p.orbit.eta_max - p.orbit.eta_min < q.orbit.eta_max - q.orbit.eta_min;

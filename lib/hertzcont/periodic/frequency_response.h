@@ -110,7 +110,8 @@ FrequencyResponse HertzPeriodDoubledBranch(double sigma, double zeta, const Resp
 OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r);
 
 /// Every periodic orbit at one frequency: the curve on [options.omega_min, options.omega_max]
-/// (which must contain omega) is traced by shooting, each crossing of omega is solved at fixed
+/// (which must contain omega) is traced by shooting, from omega_min (and from omega_max too
+/// when that curve folds back out of the window), each crossing of omega is solved at fixed
 /// omega, and each orbit comes with its Floquet multipliers. By increasing amplitude. Throws
 /// std::invalid_argument on bad input; orbits that do not converge are left out and counted
 /// in *failures (if non-null).
