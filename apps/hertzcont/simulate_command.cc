@@ -78,8 +78,11 @@ class SimulateCommand final : public Command {
     const int samples = samples_.value_or(steady_ ? 256 : 64);
     RequireOption(samples >= 8 && samples <= 1 << 20, "--samples-per-period", samples,
                   "lie in [8, 2^20]");
+    // The last period's harmonics need more than two samples each; the message gives the bound
+    // this run has (--harmonics has a default the user may not have set).
     RequireOption(harmonics_ >= 1 && 2 * harmonics_ < samples, "--harmonics", harmonics_,
-                  "lie in [1, samples-per-period / 2)");
+                  "lie in [1, --samples-per-period / 2 = " + std::to_string(samples / 2) +
+                      "): lower --harmonics or raise --samples-per-period");
     RequireOption(rtol_ >= 1e-14 && rtol_ <= 1e-3, "--rtol", rtol_, "lie in [1e-14, 1e-3]");
     if (steady_ && (free_ || sigma == 0.0)) {
       throw std::invalid_argument("--steady-state needs forcing: sigma = 0 decays to rest");

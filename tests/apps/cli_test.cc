@@ -87,6 +87,7 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"simulate --omega 0", "--omega = 0"},
       {"simulate --periods 0", "--periods = 0"},
       {"simulate --samples-per-period 4", "--samples-per-period = 4"},
+      {"simulate --samples-per-period 8", "--samples-per-period / 2 = 4): lower --harmonics"},
       {"simulate --steady-state --free", "--steady-state"},
       {"simulate --csv /nonexistent/dir/x.csv --periods 1", "/nonexistent/dir/x.csv"},
       {"frf --omega-min 1.1 --omega-max 1.0", "--omega-max = 1"},
