@@ -759,6 +759,10 @@ class FloquetCommand final : public ResponseCommandBase {
     RigScales scales;
     Resolve(&sigma, &zeta, &rig, &scales);
     RequireOption(std::isfinite(omega_) && omega_ > 0.0, "--omega", omega_, "be > 0");
+    if (method_option_->count() > 0 && method_ != "shooting") {
+      throw std::invalid_argument("--method = " + method_ +
+                                  ": floquet finds its orbits and multipliers by shooting only");
+    }
     // The traced range holds omega with a margin on both sides, whatever omega is: the
     // defaults, [0.6, 1.5] around the primary resonance, widen for an omega outside them.
     const double omega_min = omega_min_.value_or(std::min(0.6, 0.8 * omega_));

@@ -128,6 +128,7 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"frf --method shooting --segments 0", "--segments = 0"},
       {"frf --segments 4", "--segments = 4"},
       {"floquet --sigma 0.013 --zeta 0.005", "--omega"},
+      {"floquet --omega 0.95 --method hb", "--method = hb"},
       {"floquet --omega 1.6 --omega-max 1.5", "--omega-max = 1.5"},
       {"floquet --omega 0.97 --omega-min 0.98", "--omega-min = 0.98"},
       {"", "subcommand"},
