@@ -94,6 +94,7 @@ class ContactLossCommand final : public Command {
                  {"sigma_star", b.sigma_star},
                  {"sigma_star_error", b.sigma_star_error},
                  {"omega_star", b.omega_star},
+                 {"omega_star_in_window", star_inside},
                  {"frequency_star_hz", scales.FrequencyHz(b.omega_star)},
                  {"forcing_star_n", b.sigma_star * scales.static_load},
                  {"forcing_star_rms_n", b.sigma_star * scales.static_load / std::sqrt(2.0)},

@@ -363,6 +363,8 @@ TEST(Cli, ContactLossInAWindowAwayFromThePeakSaysWhereSigmaStarLies) {
               1e-11);  // the same minimum, each extrapolated to ~1e-13
   ASSERT_FALSE(j["boundary"].empty());
   for (const auto& p : j["boundary"]) EXPECT_GE(p["omega"].get<double>(), 1.0);
+  EXPECT_FALSE(j["omega_star_in_window"].get<bool>());
+  EXPECT_TRUE(nlohmann::json::parse(rig.out)["omega_star_in_window"].get<bool>());
   const Result high = RunCli("contact-loss --omega-min 1.5 --omega-max 3");
   ASSERT_EQ(high.status, 0) << high.err;
   EXPECT_NE(high.out.find("note: no contact loss in the window for sigma <= --sigma-max = 1"),
