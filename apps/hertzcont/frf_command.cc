@@ -187,6 +187,25 @@ class ResponseCommandBase : public Command {
                            "; raise it for results to the tolerance");
       }
     }
+    // Far past the cusp the branch from --omega-min can fold back to it (sigma = 0.3, zeta =
+    // 0.0086: up to a fold at 0.836 and back to 0.6): the window above its turn lies on another
+    // branch, which this run does not trace.
+    if (!events_only && r.summary.termination == ContinuationTermination::kReachedBoundary &&
+        r.points.size() > 1 && r.points.back().omega == r.points.front().omega) {
+      double highest = r.points.front().omega;
+      for (const auto& p : r.points) highest = std::max(highest, p.omega);
+      for (const auto& f : r.folds) highest = std::max(highest, f.omega);
+      double lowest = r.points.front().omega;
+      for (const auto& p : r.points) lowest = std::min(lowest, p.omega);
+      for (const auto& f : r.folds) lowest = std::min(lowest, f.omega);
+      const bool up = !from_above_;
+      warnings.push_back(std::string("the branch turned back to --omega-") + (up ? "min" : "max") +
+                         " = " + Num(r.points.front().omega, 6) +
+                         " from omega = " + Num(up ? highest : lowest, 6) + ": the response " +
+                         (up ? "above" : "below") +
+                         " it lies on another branch, not traced here; rerun " +
+                         (up ? "with --from-above" : "without --from-above"));
+    }
     if (r.summary.termination == ContinuationTermination::kMaxPoints && !r.points.empty()) {
       warnings.push_back("the curve stopped at --max-points = " + std::to_string(r.summary.points) +
                          " (omega = " + Num(r.points.back().omega, 6) +
@@ -284,6 +303,7 @@ class ResponseCommandBase : public Command {
   bool no_refine_{false};
   int max_harmonics_{128};
   double tolerance_{1e-9};
+  bool from_above_{false};  // frf --from-above (the curve's direction, which Warnings reads)
   int max_points_{5000};
   int segments_{1};
   RigArguments rig_;
@@ -299,6 +319,9 @@ class FrfCommand final : public ResponseCommandBase {
     sub->add_option("--omega-min", omega_min_, "start of the frequency range")->capture_default_str();
     sub->add_option("--omega-max", omega_max_, "end of the frequency range")->capture_default_str();
     sub->add_flag("--no-stability", no_stability_, "skip Hill's method (faster)");
+    sub->add_flag("--from-above", from_above_,
+                  "trace from --omega-max down (the branch there, where the one from --omega-min "
+                  "turns back before reaching it)");
     sub->add_flag("--period-doubled", period_doubled_,
                   "with --method shooting: also trace the period-2 orbits born at each period doubling");
     sub->add_option("--max-step", max_step_, "largest arclength step (smaller: a smoother curve)")
@@ -326,6 +349,7 @@ class FrfCommand final : public ResponseCommandBase {
     }
     FrequencyResponseOptions options = Options(omega_min_, omega_max_);
     options.stability = !no_stability_;
+    options.from_above = from_above_;
     RequireOption(max_step_ > 0.0 && max_step_ <= 1.0, "--max-step", max_step_, "lie in (0, 1]");
     options.continuation.max_step = max_step_;
     options.continuation.initial_step = std::min(options.continuation.initial_step, max_step_);

@@ -383,6 +383,37 @@ TEST(Cli, AFoldLocusInContactLossByHarmonicBalanceSaysWhatToDo) {
   EXPECT_NE(in_zeta.err.find("raise --zeta-min"), std::string::npos) << in_zeta.err;
 }
 
+TEST(Cli, FrfSaysWhenItsBranchTurnsBackAndTracesTheOtherFromAbove) {
+  // sigma = 0.3 at the rig's zeta: the branch from omega = 0.6 impacts, folds at 0.836 and
+  // returns to 0.6, leaving [0.84, 2.5] untraced (it had said nothing of it).
+  const Result below =
+      RunCli("frf --sigma 0.3 --omega-min 0.6 --omega-max 2.5 --no-stability --json");
+  ASSERT_EQ(below.status, 0) << below.err;
+  const auto b = nlohmann::json::parse(below.out);
+  ASSERT_FALSE(b["warnings"].empty());
+  bool said = false;
+  for (const auto& w : b["warnings"]) {
+    said = said || w.get<std::string>().find("rerun with --from-above") != std::string::npos;
+  }
+  EXPECT_TRUE(said) << b["warnings"];
+  const Result above =
+      RunCli("frf --sigma 0.3 --omega-min 0.6 --omega-max 2.5 --no-stability --from-above --json");
+  ASSERT_EQ(above.status, 0) << above.err;
+  const auto a = nlohmann::json::parse(above.out);
+  const auto& points = a["points"];
+  ASSERT_GE(points.size(), 10u);
+  EXPECT_EQ(points.front()["omega"].get<double>(), 2.5);
+  EXPECT_EQ(points.back()["omega"].get<double>(), 0.6);
+  for (const auto& w : a["warnings"]) {
+    EXPECT_EQ(w.get<std::string>().find("turned back"), std::string::npos) << w;
+  }
+  // Far above resonance the response is the linear one to O(sigma^2): half its swing about
+  // sigma / |1 - omega^2| = 0.0571 at omega = 2.5.
+  const double swing =
+      points.front()["eta_max"].get<double>() - points.front()["eta_min"].get<double>();
+  EXPECT_NEAR(0.5 * swing, 0.3 / 5.25, 0.005);
+}
+
 TEST(Cli, ContactLossGivesSigmaStarTheBoundaryAndAPlot) {
   const std::string plot = ::testing::TempDir() + "plane.png";
   const Result r = RunCli("contact-loss --zeta 0.005 --omega-min 0.9 --omega-max 1.0 --json --plot " + plot);
