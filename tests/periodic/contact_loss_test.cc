@@ -179,6 +179,24 @@ TEST(FoldLocus, PastTheCuspWithAFoldOutsideTheWindowSaysSo) {
       << below.note;
 }
 
+TEST(FoldLocus, StartsWithFewerHarmonicsThanTheDefault) {
+  // The start's linear guess came from a series of the default 12 harmonics and was copied
+  // whole into the locus's own: at 6 it wrote past the end (heap corruption; `jumps
+  // --sigma-min 0.005 --sigma-max 0.03 --zeta 0.005 --harmonics 6` aborted). The same
+  // locus follows from either start, both adapting H to the same tolerance.
+  TwoParameterOptions fewer;
+  fewer.harmonic_balance.harmonics = 6;
+  const FoldLocus from_six = HertzFoldLocus(0.005, 0.005, 0.03, fewer);
+  const FoldLocus from_twelve = HertzFoldLocus(0.005, 0.005, 0.03);
+  ASSERT_TRUE(from_six.ok()) << from_six.summary.BriefReport();
+  ASSERT_TRUE(from_twelve.ok()) << from_twelve.summary.BriefReport();
+  ASSERT_TRUE(from_six.has_cusp);
+  ASSERT_TRUE(from_twelve.has_cusp);
+  // The cusp is located to the event tolerance on each (1e-9 in arclength).
+  EXPECT_NEAR(from_six.cusp.sigma, from_twelve.cusp.sigma, 1e-8);
+  EXPECT_NEAR(from_six.cusp.omega, from_twelve.cusp.omega, 1e-8);
+}
+
 TEST(FoldLocus, InDampingMeetsTheForcingLocusAtTheSameCusp) {
   // Two different continuations of the same codimension-2 point: the cusp of the locus in
   // sigma at zeta = 0.005 must be the cusp of the locus in zeta at that cusp's sigma.

@@ -137,8 +137,11 @@ class HertzOrbits {
     const HarmonicBalance linear(model_, HertzContact::Load(sigma, omega));
     const Vector c = linear.LinearGuess(Vector::Zero(1), omega);
     if (hb_) {
+      // The linear response has harmonics 0 and 1 only; `linear`'s series (its default H)
+      // may be longer than hb_'s (--harmonics 6 had written past the end of u).
       Vector u = Vector::Zero(hb_->num_unknowns());
-      u.head(c.size()) = c;
+      const Eigen::Index common = std::min(u.size(), c.size());
+      u.head(common) = c.head(common);
       return u;
     }
     return linear.StateAtPhaseZero(c, omega);
