@@ -119,7 +119,8 @@ class ResponseCommandBase : public Command {
   FrequencyResponseOptions Options(double omega_min, double omega_max) const {
     RequireOption(harmonics_ >= 1 && harmonics_ <= 1024, "--harmonics", harmonics_, "lie in [1, 1024]");
     RequireOption(max_harmonics_ >= harmonics_ && max_harmonics_ <= 4096, "--max-harmonics",
-                  max_harmonics_, "lie in [--harmonics, 4096]");
+                  max_harmonics_,
+                  "lie in [--harmonics = " + std::to_string(harmonics_) + ", 4096]");
     RequireOption(tolerance_ > 0.0 && tolerance_ < 1e-2, "--tolerance", tolerance_, "lie in (0, 1e-2)");
     RequireOption(max_points_ >= 2, "--max-points", max_points_, "be >= 2");
     RequireOption(segments_ >= 1 && segments_ <= 64, "--segments", segments_, "lie in [1, 64]");

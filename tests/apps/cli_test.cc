@@ -100,6 +100,7 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"frf --sigma -0.01", "--sigma = -0.01"},
       {"frf --zeta 0", "--zeta = 0"},
       {"frf --harmonics 0", "--harmonics = 0"},
+      {"jumps --harmonics 200", "--max-harmonics = 128 must lie in [--harmonics = 200, 4096]"},
       {"frf --plot curve.pdf", "curve.pdf"},
       {"frf --method collocation", "collocation"},
       {"frf --period-doubled", "--period-doubled"},
