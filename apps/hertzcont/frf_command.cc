@@ -770,6 +770,7 @@ class FloquetCommand final : public ResponseCommandBase {
     CLI::App* sub = app.add_subcommand(
         name(), "every periodic orbit at one frequency, with its Floquet multipliers (shooting)");
     RegisterCommon(sub);
+    sub_ = sub;
     sub->add_option("--omega", omega_, "excitation frequency over omega_N")->required();
     sub->add_option("--omega-min", omega_min_,
                     "start of the traced range (default: min(0.6, 0.8 omega))");
@@ -787,6 +788,14 @@ class FloquetCommand final : public ResponseCommandBase {
     if (method_option_->count() > 0 && method_ != "shooting") {
       throw std::invalid_argument("--method = " + method_ +
                                   ": floquet finds its orbits and multipliers by shooting only");
+    }
+    // Harmonic balance's options, shared with frf and jumps, would be ignored here.
+    for (const char* hb_only :
+         {"--harmonics", "--fixed-harmonics", "--max-harmonics", "--tolerance", "--no-refine"}) {
+      if (sub_->count(hb_only) > 0) {
+        throw std::invalid_argument(std::string(hb_only) +
+                                    ": floquet solves by shooting, without harmonic balance");
+      }
     }
     // The traced range holds omega with a margin on both sides, whatever omega is: the
     // defaults, [0.6, 1.5] around the primary resonance, widen for an omega outside them.
@@ -838,6 +847,7 @@ class FloquetCommand final : public ResponseCommandBase {
  private:
   double omega_{0.97};
   std::optional<double> omega_min_, omega_max_;
+  CLI::App* sub_ = nullptr;  // this subcommand's parser: which options were given
 };
 
 }  // namespace

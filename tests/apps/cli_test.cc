@@ -130,6 +130,8 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"frf --segments 4", "--segments = 4"},
       {"floquet --sigma 0.013 --zeta 0.005", "--omega"},
       {"floquet --omega 0.95 --method hb", "--method = hb"},
+      {"floquet --omega 0.95 --harmonics 20", "--harmonics: floquet solves by shooting"},
+      {"floquet --omega 0.95 --fixed-harmonics", "--fixed-harmonics: floquet solves by shooting"},
       {"floquet --omega 1.6 --omega-max 1.5", "--omega-max = 1.5"},
       {"floquet --omega 0.97 --omega-min 0.98", "--omega-min = 0.98"},
       {"", "subcommand"},
