@@ -30,18 +30,19 @@ const char* TerminationName(ContinuationTermination t) {
   return "?";
 }
 
-// y -= A x (A column-major), column by column in whole AVX2 vectors where the machine has
-// them: Eigen's product is built for SSE2 here (the library is not compiled for one machine),
-// and the decoupled solves' coupling products through it had been 3 % of the benchmark
-// curve's time.
-__attribute__((target_clones("avx2", "default"))) void SubtractProduct(const Matrix& a,
-                                                                       const double* x,
-                                                                       double* __restrict y) {
+// y += sign A x (A column-major, sign +1 or -1: exact), column by column in whole AVX2
+// vectors where the machine has them: Eigen's product is built for SSE2 here (the library is
+// not compiled for one machine). Through it the tangent refinement's products had been 3 % of
+// the benchmark curve's instructions, and the decoupled solves' coupling products 3 % of its
+// time.
+__attribute__((target_clones("avx2", "default"))) void AddProduct(const Matrix& a, const double* x,
+                                                                  double sign,
+                                                                  double* __restrict y) {
   const Eigen::Index rows = a.rows();
   for (Eigen::Index j = 0; j < a.cols(); ++j) {
     const double* __restrict column = a.data() + j * rows;
-    const double xj = x[j];
-    for (Eigen::Index i = 0; i < rows; ++i) y[i] -= xj * column[i];
+    const double xj = sign * x[j];
+    for (Eigen::Index i = 0; i < rows; ++i) y[i] += xj * column[i];
   }
 }
 
@@ -142,7 +143,7 @@ struct BorderedSolver {
     coupling = a.block(0, coupled, coupled, m);
     border_tail = row.segment(coupled, m);
     reduced_column = column.head(coupled);
-    SubtractProduct(coupling, eliminated.data(), reduced_column.data());
+    AddProduct(coupling, eliminated.data(), -1.0, reduced_column.data());
     reduced_row.resize(coupled + 1);
     reduced_row.head(coupled) = row.head(coupled);
     reduced_row[coupled] = row[n] - border_tail.dot(eliminated);
@@ -161,7 +162,7 @@ struct BorderedSolver {
     }
     reduced_rhs.resize(core + 1);
     reduced_rhs.head(core) = rhs.head(core);
-    SubtractProduct(coupling, tail.data(), reduced_rhs.data());
+    AddProduct(coupling, tail.data(), -1.0, reduced_rhs.data());
     reduced_rhs[core] = rhs[n] - border_tail.dot(tail);
     small.solve(reduced_rhs, &reduced_x);
     x->resize(n + 1);
@@ -471,21 +472,11 @@ bool NullVectorOfFactorisation(Workspace& ws, Vector* t) {
   return true;
 }
 
-// y = [A c] x (A n x n column-major, c of n, x of n + 1), column by column in whole AVX2
-// vectors where the machine has them: Eigen's product is built for SSE2 here (the library
-// is not compiled for one machine), and the tangent refinement's products had been 3 % of
-// the benchmark curve's instructions.
-__attribute__((target_clones("avx2", "default"))) void BorderedProduct(const Matrix& a,
-                                                                       const Vector& c,
-                                                                       const double* x,
-                                                                       double* __restrict y) {
+// y = [A c] x (A n x n, c of n, x of n + 1).
+void BorderedProduct(const Matrix& a, const Vector& c, const double* x, double* y) {
   const Eigen::Index n = a.rows();
   for (Eigen::Index i = 0; i < n; ++i) y[i] = c[i] * x[n];
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double* __restrict column = a.data() + j * n;
-    const double xj = x[j];
-    for (Eigen::Index i = 0; i < n; ++i) y[i] += xj * column[i];
-  }
+  AddProduct(a, x, 1.0, y);
 }
 
 // The null vector of [F_u F_lambda] at y from the held factorisation, made at a nearby iterate

@@ -717,21 +717,17 @@ ContactLossBoundary TraceBoundary(double zeta, const TwoParameterOptions& option
   }
   result.sigma_star = minimum->sigma;
   result.omega_star = minimum->omega;
+  const LocusPoint star = *minimum;  // a copy: the extrema may shrink below
   if (widened) {
     // Outside the window only sigma_star's minimum stays (it may lie there).
-    const LocusPoint star = *minimum;
     std::erase_if(result.extrema, [&](const LocusPoint& e) {
       return !inside(e.omega) && !(e.omega == star.omega && e.sigma == star.sigma);
     });
-    minimum = &*std::find_if(
-        result.extrema.begin(), result.extrema.end(),
-        [&](const LocusPoint& e) { return e.omega == star.omega && e.sigma == star.sigma; });
   }
   if (extrapolate && result.ok() &&
-      !ExtrapolateSigmaStar(zeta, options, minimum->state, minimum->omega, minimum->sigma,
-                            &result.sigma_star, &result.sigma_star_error)) {
-    Fail("sigma_star's re-solve at omega_star = " + FormatValue(minimum->omega) +
-             " did not converge",
+      !ExtrapolateSigmaStar(zeta, options, star.state, star.omega, star.sigma, &result.sigma_star,
+                            &result.sigma_star_error)) {
+    Fail("sigma_star's re-solve at omega_star = " + FormatValue(star.omega) + " did not converge",
          &result.summary);
   }
   return result;
