@@ -228,7 +228,7 @@ class ResponseCommandBase : public Command {
     FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, *options, progress);
     if (r.ok() || method_ != "hb" || method_option_->count() > 0 || r.points.empty() ||
         !r.points.back().contact_loss) {
-      NoteTighterIntegrator(r, *options, note);
+      NoteHowTraced(r, *options, note);
       return r;
     }
     *note = "harmonic balance stalled at omega = " + Num(r.points.back().omega, 6) +
@@ -238,20 +238,29 @@ class ResponseCommandBase : public Command {
     options->method = PeriodicMethod::kShooting;
     options->refine_folds_by_shooting = false;
     r = HertzFrequencyResponse(sigma, zeta, *options, progress);
-    NoteTighterIntegrator(r, *options, note);
+    NoteHowTraced(r, *options, note);
     return r;
   }
 
-  // A shooting curve retried at a finer integrator tolerance (FrequencyResponse::
-  // shooting_relative_tolerance) says so: it took longer, and its noise floor is lower.
-  static void NoteTighterIntegrator(const FrequencyResponse& r,
-                                    const FrequencyResponseOptions& options, std::string* note) {
-    if (!(r.shooting_relative_tolerance < options.shooting.integrator.relative_tolerance)) return;
-    const std::string tighter =
-        "shooting retried at integrator rtol = " + Num(r.shooting_relative_tolerance, 3) +
-        " after its corrector failed at the noise of rtol = " +
-        Num(options.shooting.integrator.relative_tolerance, 3);
-    *note = note->empty() ? tighter : *note + "; " + tighter;
+  // A curve whose start was reached by raising the forcing (FrequencyResponse::
+  // started_by_forcing_ramp) says which orbit it starts from, and a shooting curve retried at
+  // a finer integrator tolerance (shooting_relative_tolerance) says so: it took longer, and
+  // its noise floor is lower.
+  static void NoteHowTraced(const FrequencyResponse& r, const FrequencyResponseOptions& options,
+                            std::string* note) {
+    const auto add = [&](const std::string& text) {
+      *note = note->empty() ? text : *note + "; " + text;
+    };
+    if (r.started_by_forcing_ramp && !r.points.empty()) {
+      add("Newton from the linear response did not converge at omega = " +
+          Num(r.points.front().omega, 6) +
+          ": the curve starts from the orbit reached there by raising the forcing from zero");
+    }
+    if (r.shooting_relative_tolerance < options.shooting.integrator.relative_tolerance) {
+      add("shooting retried at integrator rtol = " + Num(r.shooting_relative_tolerance, 3) +
+          " after its corrector failed at the noise of rtol = " +
+          Num(options.shooting.integrator.relative_tolerance, 3));
+    }
   }
 
   // Passes points on to `next` and stops the run once omega has fallen `run` below the

@@ -386,6 +386,24 @@ TEST(Cli, AFoldLocusInContactLossByHarmonicBalanceSaysWhatToDo) {
   EXPECT_NE(in_zeta.err.find("raise --zeta-min"), std::string::npos) << in_zeta.err;
 }
 
+TEST(Cli, FrfStartingWhereTheLinearGuessFailsSaysHowItStarted) {
+  // Inside the softened resonance the linear response is no start for Newton: this had
+  // exited 3 ("initial point did not converge"); the orbit itself is checked against CVODE
+  // in FrequencyResponse.AStartTheLinearGuessMissesIsReachedByRaisingTheForcing.
+  const Result r = RunCli(
+      "frf --sigma 0.02 --zeta 0.005 --omega-min 0.98 --omega-max 1.2 --no-stability --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NE(j["note"].get<std::string>().find("raising the forcing from zero"), std::string::npos)
+      << j["note"];
+  EXPECT_EQ(j["points"].front()["omega"].get<double>(), 0.98);
+  // Where the linear guess serves, nothing is said.
+  const Result plain = RunCli("frf --sigma 0.02 --zeta 0.005 --no-stability --json");
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  EXPECT_EQ(nlohmann::json::parse(plain.out)["note"].get<std::string>().find("raising"),
+            std::string::npos);
+}
+
 TEST(Cli, FrfSaysWhenItsBranchTurnsBackAndTracesTheOtherFromAbove) {
   // sigma = 0.3 at the rig's zeta: the branch from omega = 0.6 impacts, folds at 0.836 and
   // returns to 0.6, leaving [0.84, 2.5] untraced (it had said nothing of it).

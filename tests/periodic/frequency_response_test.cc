@@ -10,6 +10,7 @@
 #include "hertzcont/analytic/multiple_scales.h"
 #include "hertzcont/continuation/continue.h"
 #include "hertzcont/model/hertz_contact.h"
+#include "hertzcont/ode/steady_state.h"
 #include "support/fitted_order.h"
 
 namespace hertzcont {
@@ -441,6 +442,41 @@ TEST(FrequencyResponse, HarmonicBalanceDeepInContactLossStallsInsteadOfCreeping)
   std::string why;
   EXPECT_FALSE(options.continuation.IsValid(&why));
   EXPECT_NE(why.find("stall_points"), std::string::npos);
+}
+
+TEST(FrequencyResponse, AStartTheLinearGuessMissesIsReachedByRaisingTheForcing) {
+  // sigma = 0.02, zeta = 0.005 from omega = 0.98, just above the jump-up fold (0.977): the
+  // linear response (amplitude 0.5 against the orbit's 1.13) is too far from the one orbit
+  // there for Newton, and both methods had exited 3 ("initial point did not converge").
+  const double sigma = 0.02, zeta = 0.005, omega = 0.98;
+  FrequencyResponseOptions options;
+  options.omega_min = omega;
+  options.omega_max = 1.2;
+  // Independent of both: CVODE integrated from rest at omega until the stroboscopic state
+  // stops moving (to 1e-9), onto the orbit the sweep would reach (the only one there, and
+  // stable). The bound for harmonic balance against time integration is 1e-7.
+  const HertzContact model(zeta);
+  const PeriodicResponse settled =
+      FindSteadyState(model, HertzContact::Load(sigma, omega), Vector::Zero(1), Vector::Zero(1));
+  ASSERT_TRUE(settled.summary.converged()) << settled.summary.BriefReport();
+  for (const PeriodicMethod method :
+       {PeriodicMethod::kHarmonicBalance, PeriodicMethod::kShooting}) {
+    options.method = method;
+    const FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options);
+    ASSERT_TRUE(r.ok()) << r.summary.BriefReport();
+    EXPECT_TRUE(r.started_by_forcing_ramp);
+    ASSERT_FALSE(r.points.empty());
+    const ResponsePoint& start = r.points.front();
+    EXPECT_EQ(start.omega, omega);
+    EXPECT_NEAR(start.orbit.eta_min, settled.q0_min, 1e-7);
+    EXPECT_NEAR(start.orbit.eta_max, settled.q0_max, 1e-7);
+    EXPECT_NEAR(start.orbit.ft_rms, settled.force_harmonics.rms_fluctuation, 1e-7);
+    EXPECT_EQ(r.points.back().omega, options.omega_max);
+  }
+  // A start the linear response reaches keeps it.
+  options.method = PeriodicMethod::kHarmonicBalance;
+  options.omega_min = 0.85;
+  EXPECT_FALSE(HertzFrequencyResponse(sigma, zeta, options).started_by_forcing_ramp);
 }
 
 TEST(SteadyStatesAt, AnOmegaTheBranchFromBelowNeverReachesIsFoundFromAbove) {

@@ -323,6 +323,42 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
   return response;
 }
 
+// The orbit at omega that the forcing reaches when it is raised from zero there: harmonic
+// balance continued in the forcing's scale from the static equilibrium (exact at scale 0) to
+// scale 1, through any folds in the forcing. The first crossing of scale 1 lies on the
+// outer parts of an S-shaped amplitude-forcing curve, never on its middle (the path reaches
+// the middle only after the fold above it, and leaves it at the fold below). For a start
+// where the linear response is far from every orbit (inside a softened resonance, or in
+// contact loss), from which Newton at fixed omega does not converge. False when the ramp
+// fails; *hb then holds the orbit's discretisation.
+bool ForcingRampStart(const Oscillator& model, const HarmonicLoad& load, const Vector& q_static,
+                      double omega, const FrequencyResponseOptions& options, HarmonicBalance* hb,
+                      Vector* u) {
+  HarmonicLoad at_omega = load;
+  at_omega.omega = omega;
+  HarmonicBalanceOptions hb_options = options.harmonic_balance;
+  hb_options.hill_harmonics = 0;
+  HarmonicBalance ramp(model, at_omega, hb_options, HarmonicBalance::Parameter::kForcingScale);
+  ContinuationOptions c = options.continuation;
+  c.lambda_min = -1.0;  // below the start: a path that turns back ends there, failed
+  c.lambda_max = 1.0;
+  c.direction = +1;
+  // Tenths of the forcing at most: a longer step could pass from one outer part of the
+  // S-curve to the other, whose tangents are alike.
+  c.max_lambda_step = std::min(c.max_lambda_step, 0.1);
+  c.locate_events = false;
+  c.stop_after_folds = 0;
+  const Branch branch = Continue(ramp, ramp.LinearGuess(q_static, 0.0), 0.0, c);
+  if (branch.summary.termination != ContinuationTermination::kReachedBoundary ||
+      branch.points.empty() || branch.points.back().lambda != 1.0) {
+    return false;
+  }
+  const BranchPoint& end = branch.points.back();
+  hb->SetHarmonics((static_cast<int>(end.u.size()) / model.num_dofs() - 1) / 2, end.discretisation);
+  *u = end.u;
+  return true;
+}
+
 FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoad& load,
                                       const Vector& q_static,
                                       const FrequencyResponseOptions& options,
@@ -344,7 +380,7 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
     const HarmonicBalance linear(model, load);
     const Vector guess = linear.LinearGuess(q_static, omega_start);
     const int n = model.num_dofs();
-    const Vector u0 = linear.StateAtPhaseZero(guess, omega_start);
+    Vector u0 = linear.StateAtPhaseZero(guess, omega_start);
     ShootingOptions shooting_options = options.shooting;
     shooting_options.stability_monitor = options.stability;
     const auto trace = [&](const ShootingOptions& o) {
@@ -367,6 +403,16 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
       return traced;
     };
     FrequencyResponse traced = trace(shooting_options);
+    bool ramped = false;
+    if (traced.summary.termination == ContinuationTermination::kInitialPointFailed) {
+      HarmonicBalance start(model, load, options.harmonic_balance);
+      Vector u;
+      if (ForcingRampStart(model, load, q_static, omega_start, options, &start, &u)) {
+        u0 = start.StateAtPhaseZero(u, omega_start);
+        traced = trace(shooting_options);
+        ramped = true;
+      }
+    }
     // The integrator's noise, amplified by the inverse Jacobian, can exceed Newton's
     // tolerance where the orbits fly far at light damping (about 500 rtol in the residual and
     // 100-fold amplification at sigma = 0.008, zeta = 0.002, omega = 0.503: the corrector
@@ -382,14 +428,22 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
       FrequencyResponse retried = trace(finer);
       if (retried.ok() || retried.points.size() > traced.points.size()) traced = std::move(retried);
     }
+    traced.started_by_forcing_ramp = ramped;
     return traced;
   }
 
   HarmonicBalanceOptions hb_options = options.harmonic_balance;
   if (!options.stability) hb_options.hill_harmonics = 0;
   HarmonicBalance problem(model, load, hb_options);
-  const Branch branch = Continue(problem, problem.LinearGuess(q_static, omega_start),
-                                 omega_start, continuation, observer);
+  Branch branch = Continue(problem, problem.LinearGuess(q_static, omega_start), omega_start,
+                           continuation, observer);
+  if (branch.summary.termination == ContinuationTermination::kInitialPointFailed) {
+    Vector u;
+    if (ForcingRampStart(model, load, q_static, omega_start, options, &problem, &u)) {
+      branch = Continue(problem, u, omega_start, continuation, observer);
+      response.started_by_forcing_ramp = true;
+    }
+  }
   response.summary = branch.summary;
   const int stability_monitor = problem.num_monitors() - 2;  // the last is period doubling's
   const bool has_stability = hb_options.hill_harmonics > 0;

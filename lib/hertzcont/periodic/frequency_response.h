@@ -92,6 +92,10 @@ struct FrequencyResponse {
   /// Shooting curves: the integrator's relative tolerance the curve was traced at, options'
   /// own unless a corrector failure at the integrator's noise made it retry at a tenth of it.
   double shooting_relative_tolerance{NAN};
+  /// True when Newton from the linear response did not converge at the start, and the start
+  /// is the orbit reached there by raising the forcing from zero at that frequency (traced
+  /// by harmonic balance through any folds in the forcing).
+  bool started_by_forcing_ramp{false};
 
   bool ok() const { return summary.ok(); }
   std::string BriefReport() const;
@@ -120,8 +124,10 @@ std::vector<ResponsePoint> HertzSteadyStatesAt(double sigma, double zeta, double
                                                int* failures = nullptr);
 
 /// The curve of any Oscillator under `load` (its omega is the continued parameter) on
-/// [omega_min, omega_max], from the linear response about the static equilibrium q_static.
-/// sigma and zeta of the result are left zero. Throws std::invalid_argument on bad options.
+/// [omega_min, omega_max], from the linear response about the static equilibrium q_static
+/// (or, where Newton does not converge from it, from the orbit the forcing reaches when
+/// raised from zero at the start's frequency). sigma and zeta of the result are left zero.
+/// Throws std::invalid_argument on bad options.
 FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoad& load,
                                       const Vector& q_static,
                                       const FrequencyResponseOptions& options = {},
