@@ -534,13 +534,23 @@ TEST(Continue, ReportsAnInitialPointThatDoesNotConverge) {
       if (f != nullptr) *f = Vector::Constant(1, u[0] * u[0] + 1 + lambda);
       if (ju != nullptr) *ju = Matrix::Constant(1, 1, 2 * u[0]);
       if (jl != nullptr) *jl = Vector::Constant(1, 1.0);
+      ++(ju != nullptr ? jacobians : residuals);
       return true;
     }
+    mutable int jacobians = 0, residuals = 0;
   } problem;
   const Branch branch = Continue(problem, Vector::Constant(1, 0.5), 0.0);
   EXPECT_EQ(branch.summary.termination, ContinuationTermination::kInitialPointFailed);
   EXPECT_FALSE(branch.summary.ok());
   EXPECT_TRUE(branch.points.empty());
+  // The failed Newton's work is in the summary (it had read 0 iterations, 0 evaluations):
+  // each iteration evaluated the Jacobian once, as the problem counted, and the start's
+  // residual was checked once more.
+  EXPECT_GT(problem.jacobians, 1);
+  EXPECT_EQ(branch.summary.newton_iterations, problem.jacobians);
+  EXPECT_EQ(branch.summary.evaluations, problem.jacobians + problem.residuals);
+  EXPECT_EQ(problem.residuals, 1);
+  EXPECT_EQ(branch.summary.factorisations, problem.jacobians);
 }
 
 TEST(Continue, ARelativeToleranceFollowsABranchWithRelativeNoise) {

@@ -1136,7 +1136,13 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
 
   Vector u = u0;
   int iterations = 0;
+  // Each of the start's Newton iterations evaluates the Jacobian and factorises it.
+  const auto count_start = [&](int start_iterations) {
+    summary.evaluations += start_iterations;
+    summary.factorisations += start_iterations;
+  };
   const bool solved = SolveAtFixedLambda(problem, lambda0, &u, options, &iterations);
+  count_start(iterations);
   // The start's discretisation is a guess (harmonic balance starts at 12 harmonics, and the
   // benchmark curve's first orbit needs 6): adapted here, the first tangent and step are
   // made at the right size instead of being carried over after the first step.
@@ -1145,7 +1151,9 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     summary.newton_iterations += iterations;
     u = problem.Remap(u);
     ws.Resize(problem.num_unknowns());
-    if (!SolveAtFixedLambda(problem, lambda0, &u, options, &iterations)) {
+    const bool resolved = SolveAtFixedLambda(problem, lambda0, &u, options, &iterations);
+    count_start(iterations);
+    if (!resolved) {
       return finish(ContinuationTermination::kInitialPointFailed,
                     "Newton did not converge at lambda = " + FormatValue(lambda0) +
                         " after refining the discretisation");
@@ -1156,8 +1164,10 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     // turning point of a locus) Newton at fixed lambda is nearly singular and may wander, yet
     // the start may already be on the branch: accept it if its residual says so.
     Vector residual;
+    summary.newton_iterations += iterations;
     u = u0;
     iterations = 0;
+    ++summary.evaluations;
     if (!problem.Evaluate(u, lambda0, &residual, nullptr, nullptr) ||
         !(residual.lpNorm<Eigen::Infinity>() <= NewtonTolerance(problem, options, u))) {
       return finish(ContinuationTermination::kInitialPointFailed,
