@@ -226,14 +226,20 @@ class ResponseCommandBase : public Command {
   FrequencyResponse Trace(double sigma, double zeta, FrequencyResponseOptions* options,
                           ContinuationObserver* progress, std::string* note) {
     FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, *options, progress);
-    if (r.ok() || method_ != "hb" || method_option_->count() > 0 || r.points.empty() ||
-        !r.points.back().contact_loss) {
+    // A start that even the forcing's ramp does not reach lies in contact loss, as a rule.
+    const bool no_start = r.summary.termination == ContinuationTermination::kInitialPointFailed;
+    if (r.ok() || method_ != "hb" || method_option_->count() > 0 ||
+        (!no_start && (r.points.empty() || !r.points.back().contact_loss))) {
       NoteHowTraced(r, *options, note);
       return r;
     }
-    *note = "harmonic balance stalled at omega = " + Num(r.points.back().omega, 6) +
-            ", where the orbit loses contact (eta_min = " + Num(r.points.back().orbit.eta_min, 6) +
-            "): traced by shooting instead";
+    const double start = options->from_above ? options->omega_max : options->omega_min;
+    *note = no_start ? "harmonic balance found no orbit at omega = " + Num(start, 6) +
+                           ", from the linear response nor by raising the forcing: traced by "
+                           "shooting instead"
+                     : "harmonic balance stalled at omega = " + Num(r.points.back().omega, 6) +
+                           ", where the orbit loses contact (eta_min = " +
+                           Num(r.points.back().orbit.eta_min, 6) + "): traced by shooting instead";
     method_ = "shooting";
     options->method = PeriodicMethod::kShooting;
     options->refine_folds_by_shooting = false;
@@ -252,9 +258,12 @@ class ResponseCommandBase : public Command {
       *note = note->empty() ? text : *note + "; " + text;
     };
     if (r.started_by_forcing_ramp && !r.points.empty()) {
-      add("Newton from the linear response did not converge at omega = " +
-          Num(r.points.front().omega, 6) +
-          ": the curve starts from the orbit reached there by raising the forcing from zero");
+      add(note->empty()
+              ? "Newton from the linear response did not converge at omega = " +
+                    Num(r.points.front().omega, 6) +
+                    ": the curve starts from the orbit reached there by raising the "
+                    "forcing from zero"
+              : "it starts from the orbit reached there by raising the forcing from zero");
     }
     if (r.shooting_relative_tolerance < options.shooting.integrator.relative_tolerance) {
       add("shooting retried at integrator rtol = " + Num(r.shooting_relative_tolerance, 3) +

@@ -404,6 +404,23 @@ TEST(Cli, FrfStartingWhereTheLinearGuessFailsSaysHowItStarted) {
             std::string::npos);
 }
 
+TEST(Cli, FrfWithoutAHarmonicBalanceStartTracesByShooting) {
+  // From omega = 0.96 down at sigma = 0.1, zeta = 0.005 the orbit bounces and harmonic balance
+  // finds no start at all (it had exited 3, leaving the shooting fallback unused).
+  const Result r = RunCli(
+      "frf --from-above --sigma 0.1 --zeta 0.005 --omega-min 0.9 --omega-max 0.96 --no-stability "
+      "--json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "shooting");
+  EXPECT_NE(j["note"].get<std::string>().find("found no orbit"), std::string::npos) << j["note"];
+  // --method hb asked for explicitly is kept, and its failure names the ramp.
+  const Result hb = RunCli(
+      "frf --method hb --from-above --sigma 0.1 --zeta 0.005 --omega-min 0.9 --omega-max 0.96");
+  EXPECT_EQ(hb.status, 3);
+  EXPECT_NE(hb.err.find("raising the forcing"), std::string::npos) << hb.err;
+}
+
 TEST(Cli, FrfSaysWhenItsBranchTurnsBackAndTracesTheOtherFromAbove) {
   // sigma = 0.3 at the rig's zeta: the branch from omega = 0.6 impacts, folds at 0.836 and
   // returns to 0.6, leaving [0.84, 2.5] untraced (it had said nothing of it).

@@ -18,6 +18,20 @@ namespace {
 
 using testing_support::FittedOrder;
 
+// How far a shooting state (eta, eta') at phase zero is from periodic when integrated again
+// at a hundred times the curves' tolerance (independent of the integrations that found it):
+// the state's change over one period. Infinite when the integration fails.
+double PeriodicityDefect(double sigma, double zeta, const Vector& state, double omega) {
+  const HertzContact model(zeta);
+  ShootingOptions tight;
+  tight.integrator.relative_tolerance = 1e-13;
+  tight.integrator.absolute_tolerance = 1e-15;
+  const Shooting again(model, HertzContact::Load(sigma, 0.0), tight);
+  Vector residual;
+  if (!again.Evaluate(state, omega, &residual, nullptr, nullptr)) return INFINITY;
+  return residual.lpNorm<Eigen::Infinity>();
+}
+
 TEST(FrequencyResponseOptions, DefaultsAreValid) {
   std::string why;
   EXPECT_TRUE(FrequencyResponseOptions{}.IsValid(&why)) << why;
@@ -479,6 +493,31 @@ TEST(FrequencyResponse, AStartTheLinearGuessMissesIsReachedByRaisingTheForcing) 
   EXPECT_FALSE(HertzFrequencyResponse(sigma, zeta, options).started_by_forcing_ramp);
 }
 
+TEST(FrequencyResponse, AStartInContactLossIsReachedByRaisingTheForcingByShooting) {
+  // sigma = 0.5, zeta = 0.05 from omega = 0.8: the orbit there flies (eta_min = -4.6);
+  // shooting's Newton from the linear response fails, and so does harmonic balance's ramp of
+  // the forcing (its switched force converges slowly in H); shooting's own ramp reaches it.
+  const double sigma = 0.5, zeta = 0.05, omega = 0.8;
+  FrequencyResponseOptions options;
+  options.method = PeriodicMethod::kShooting;
+  options.omega_min = omega;
+  options.omega_max = 0.85;
+  options.stability = false;
+  const FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, options);
+  ASSERT_TRUE(r.ok()) << r.summary.BriefReport();
+  EXPECT_TRUE(r.started_by_forcing_ramp);
+  ASSERT_FALSE(r.points.empty());
+  EXPECT_EQ(r.points.front().omega, omega);
+  EXPECT_TRUE(r.points.front().contact_loss);
+  EXPECT_LT(PeriodicityDefect(sigma, zeta, r.points.front().harmonics, omega), 1e-8);
+  // Without a ramp that reaches it, the failure says so.
+  options.method = PeriodicMethod::kHarmonicBalance;
+  const FrequencyResponse hb = HertzFrequencyResponse(sigma, zeta, options);
+  EXPECT_EQ(hb.summary.termination, ContinuationTermination::kInitialPointFailed);
+  EXPECT_NE(hb.summary.message.find("raising the forcing"), std::string::npos)
+      << hb.summary.message;
+}
+
 TEST(SteadyStatesAt, AnOmegaTheBranchFromBelowNeverReachesIsFoundFromAbove) {
   // sigma = 0.3, zeta = 0.0086: the branch traced up from omega = 0.6 impacts, folds at
   // 0.836 and runs back out of the window; omega = 2 lies on the branch from above (it had
@@ -492,16 +531,7 @@ TEST(SteadyStatesAt, AnOmegaTheBranchFromBelowNeverReachesIsFoundFromAbove) {
       HertzSteadyStatesAt(sigma, zeta, omega, options, &failures);
   EXPECT_EQ(failures, 0);
   ASSERT_EQ(orbits.size(), 1u);
-  // Periodic when integrated again at a hundred times the tolerance (independent of the
-  // solve's own integration): the shooting residual is the state's change over one period.
-  const HertzContact model(zeta);
-  ShootingOptions tight;
-  tight.integrator.relative_tolerance = 1e-13;
-  tight.integrator.absolute_tolerance = 1e-15;
-  const Shooting again(model, HertzContact::Load(sigma, 0.0), tight);
-  Vector residual;
-  ASSERT_TRUE(again.Evaluate(orbits[0].harmonics, omega, &residual, nullptr, nullptr));
-  EXPECT_LT(residual.lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_LT(PeriodicityDefect(sigma, zeta, orbits[0].harmonics, omega), 1e-8);
   // Far above resonance the response is the linear one to O(sigma^2): amplitude about
   // sigma / |1 - omega^2| = 0.1 (0.0995 measured), and it keeps contact.
   EXPECT_NEAR(0.5 * (orbits[0].orbit.eta_max - orbits[0].orbit.eta_min), sigma / 3.0, 0.01);

@@ -1,11 +1,11 @@
 #include "hertzcont/periodic/frequency_response.h"
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
-#include <functional>
 #include <cmath>
+#include <functional>
 #include <numbers>
+#include <optional>
 
 #include "hertzcont/continuation/continue.h"
 #include "hertzcont/core/check.h"
@@ -323,23 +323,15 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
   return response;
 }
 
-// The orbit at omega that the forcing reaches when it is raised from zero there: harmonic
-// balance continued in the forcing's scale from the static equilibrium (exact at scale 0) to
-// scale 1, through any folds in the forcing. The first crossing of scale 1 lies on the
-// outer parts of an S-shaped amplitude-forcing curve, never on its middle (the path reaches
-// the middle only after the fold above it, and leaves it at the fold below). For a start
-// where the linear response is far from every orbit (inside a softened resonance, or in
-// contact loss), from which Newton at fixed omega does not converge. False when the ramp
-// fails; *hb then holds the orbit's discretisation.
-bool ForcingRampStart(const Oscillator& model, const HarmonicLoad& load, const Vector& q_static,
-                      double omega, const FrequencyResponseOptions& options, HarmonicBalance* hb,
-                      Vector* u) {
-  HarmonicLoad at_omega = load;
-  at_omega.omega = omega;
-  HarmonicBalanceOptions hb_options = options.harmonic_balance;
-  hb_options.hill_harmonics = 0;
-  HarmonicBalance ramp(model, at_omega, hb_options, HarmonicBalance::Parameter::kForcingScale);
-  ContinuationOptions c = options.continuation;
+// The orbit that the forcing reaches when it is raised from zero at a fixed frequency: `ramp`
+// (whose lambda is the forcing's scale) continued from the static equilibrium u0 (exact at
+// scale 0) to scale 1, through any folds in the forcing. The first crossing of scale 1 lies on
+// the outer parts of an S-shaped amplitude-forcing curve, never on its middle (the path
+// reaches the middle only after the fold above it, and leaves it at the fold below). For a
+// start where the linear response is far from every orbit (inside a softened resonance, or
+// in contact loss), from which Newton at fixed omega does not converge. Null when it fails.
+std::optional<BranchPoint> ForcingRampEnd(ContinuationProblem& ramp, const Vector& u0,
+                                          ContinuationOptions c) {
   c.lambda_min = -1.0;  // below the start: a path that turns back ends there, failed
   c.lambda_max = 1.0;
   c.direction = +1;
@@ -348,14 +340,26 @@ bool ForcingRampStart(const Oscillator& model, const HarmonicLoad& load, const V
   c.max_lambda_step = std::min(c.max_lambda_step, 0.1);
   c.locate_events = false;
   c.stop_after_folds = 0;
-  const Branch branch = Continue(ramp, ramp.LinearGuess(q_static, 0.0), 0.0, c);
+  Branch branch = Continue(ramp, u0, 0.0, c);
   if (branch.summary.termination != ContinuationTermination::kReachedBoundary ||
       branch.points.empty() || branch.points.back().lambda != 1.0) {
-    return false;
+    return std::nullopt;
   }
-  const BranchPoint& end = branch.points.back();
-  hb->SetHarmonics((static_cast<int>(end.u.size()) / model.num_dofs() - 1) / 2, end.discretisation);
-  *u = end.u;
+  return std::move(branch.points.back());
+}
+
+// The ramp by harmonic balance: its orbit's harmonics, with *hb set to their discretisation.
+bool HarmonicBalanceRampStart(const Oscillator& model, const HarmonicLoad& at_omega,
+                              const Vector& q_static, const FrequencyResponseOptions& options,
+                              HarmonicBalance* hb, Vector* u) {
+  HarmonicBalanceOptions hb_options = options.harmonic_balance;
+  hb_options.hill_harmonics = 0;
+  HarmonicBalance ramp(model, at_omega, hb_options, HarmonicBalance::Parameter::kForcingScale);
+  const auto end = ForcingRampEnd(ramp, ramp.LinearGuess(q_static, 0.0), options.continuation);
+  if (!end) return false;
+  hb->SetHarmonics((static_cast<int>(end->u.size()) / model.num_dofs() - 1) / 2,
+                   end->discretisation);
+  *u = end->u;
   return true;
 }
 
@@ -405,12 +409,32 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
     FrequencyResponse traced = trace(shooting_options);
     bool ramped = false;
     if (traced.summary.termination == ContinuationTermination::kInitialPointFailed) {
+      // Harmonic balance's ramp first (much the faster); where it fails (contact loss, where
+      // its switched force converges slowly in H), shooting's own.
+      HarmonicLoad at_start = load;
+      at_start.omega = omega_start;
       HarmonicBalance start(model, load, options.harmonic_balance);
       Vector u;
-      if (ForcingRampStart(model, load, q_static, omega_start, options, &start, &u)) {
+      if (HarmonicBalanceRampStart(model, at_start, q_static, options, &start, &u)) {
         u0 = start.StateAtPhaseZero(u, omega_start);
-        traced = trace(shooting_options);
         ramped = true;
+      } else {
+        ShootingOptions ramp_options = shooting_options;
+        ramp_options.stability_monitor = false;
+        Shooting ramp(model, at_start, ramp_options, Shooting::Parameter::kForcingScale);
+        Vector rest = Vector::Zero(2 * n);
+        rest.head(n) = q_static;
+        const auto end =
+            ForcingRampEnd(ramp, rest, ShootingContinuation(continuation, ramp_options));
+        if (end) {
+          u0 = end->u;
+          ramped = true;
+        }
+      }
+      if (ramped) {
+        traced = trace(shooting_options);
+      } else {
+        traced.summary.message += "; nor did raising the forcing from zero there reach an orbit";
       }
     }
     // The integrator's noise, amplified by the inverse Jacobian, can exceed Newton's
@@ -438,10 +462,14 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
   Branch branch = Continue(problem, problem.LinearGuess(q_static, omega_start), omega_start,
                            continuation, observer);
   if (branch.summary.termination == ContinuationTermination::kInitialPointFailed) {
+    HarmonicLoad at_start = load;
+    at_start.omega = omega_start;
     Vector u;
-    if (ForcingRampStart(model, load, q_static, omega_start, options, &problem, &u)) {
+    if (HarmonicBalanceRampStart(model, at_start, q_static, options, &problem, &u)) {
       branch = Continue(problem, u, omega_start, continuation, observer);
       response.started_by_forcing_ramp = true;
+    } else {
+      branch.summary.message += "; nor did raising the forcing from zero there reach an orbit";
     }
   }
   response.summary = branch.summary;
