@@ -449,6 +449,7 @@ class FrfCommand final : public ResponseCommandBase {
             {"zeta", r.zeta},
             {"method", method_},
             {"note", note_},
+            {"started_by_forcing_ramp", r.started_by_forcing_ramp},
             {"omega_min", omega_min_},
             {"omega_max", omega_max_},
             {"points", points},

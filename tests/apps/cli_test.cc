@@ -397,11 +397,13 @@ TEST(Cli, FrfStartingWhereTheLinearGuessFailsSaysHowItStarted) {
   EXPECT_NE(j["note"].get<std::string>().find("raising the forcing from zero"), std::string::npos)
       << j["note"];
   EXPECT_EQ(j["points"].front()["omega"].get<double>(), 0.98);
+  EXPECT_TRUE(j["started_by_forcing_ramp"].get<bool>());
   // Where the linear guess serves, nothing is said.
   const Result plain = RunCli("frf --sigma 0.02 --zeta 0.005 --no-stability --json");
   ASSERT_EQ(plain.status, 0) << plain.err;
-  EXPECT_EQ(nlohmann::json::parse(plain.out)["note"].get<std::string>().find("raising"),
-            std::string::npos);
+  const auto p = nlohmann::json::parse(plain.out);
+  EXPECT_EQ(p["note"].get<std::string>().find("raising"), std::string::npos);
+  EXPECT_FALSE(p["started_by_forcing_ramp"].get<bool>());
 }
 
 TEST(Cli, FrfWithoutAHarmonicBalanceStartTracesByShooting) {
