@@ -224,6 +224,8 @@ struct Workspace {
   // infinite when it was made in another corrector). null_vector: the null vector of its
   // [F_u F_lambda] (unit, border . null_vector > 0), computed when first needed.
   bool factored = false;
+  // Whether `jacobian` is the one factorised (else an evaluation since, at another iterate).
+  bool jacobian_factorised = false;
   Vector border, null_vector;
   bool null_known = false;
   double drift = 0.0;
@@ -290,6 +292,7 @@ double NewtonTolerance(const ContinuationProblem& problem, const ContinuationOpt
 // non-finite, which the corrector treats as divergence.
 bool Evaluate(const ContinuationProblem& problem, Workspace& ws, const Vector& y) {
   ++ws.evaluations;
+  ws.jacobian_factorised = false;
   const int n = ws.n;
   ws.u = y.head(n);  // a Vector: passing the block itself would copy it into a temporary
   return problem.Evaluate(ws.u, y[n], &ws.residual, &ws.jacobian, &ws.jacobian_lambda) &&
@@ -309,6 +312,7 @@ bool Factorise(const ContinuationProblem& problem, Workspace& ws, const Vector& 
     return false;
   }
   ws.factored = true;
+  ws.jacobian_factorised = true;
   ws.border = border;
   ws.null_known = false;
   ws.drift = 0.0;
@@ -548,6 +552,15 @@ bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, c
     return true;
   }
   bool evaluated = false;
+  // A decoupled factorisation made within the tolerance of y, whose Jacobian the workspace
+  // still holds (a carried point's, corrected by a step of ~1e-9): its own null vector,
+  // refined with that Jacobian, is y's to about the drift, as an exact one's is above.
+  if (approximate && ws.jacobian_factorised && ws.drift <= tolerance &&
+      RefinedNullVector(problem, ws, y, tolerance, t, &evaluated, /*jacobian_at_y=*/true) &&
+      ws.drift <= 1e-3 * std::abs((*t)[ws.n])) {
+    return true;
+  }
+  evaluated = false;
   if (!determinant_at_y && ws.factored &&
       (approximate || ws.n >= kRefineFrom || ws.drift <= kShortDrift) &&
       RefinedNullVector(problem, ws, y, tolerance, t, &evaluated)) {
