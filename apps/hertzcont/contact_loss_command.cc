@@ -52,6 +52,10 @@ class ContactLossCommand final : public Command {
     options.sigma_max = sigma_max_;
     if (radius_min_ || radius_max_) return RunRadiusMap(options);
     if (zeta_min_ || zeta_max_) return RunMap(options, scales);
+    if (threads_) {
+      throw std::invalid_argument(
+          "--threads applies to the maps (--zeta-min/--zeta-max, --radius-min/--radius-max) only");
+    }
 
     const double zeta = zeta_.value_or(scales.zeta);
     RequireOption(std::isfinite(zeta) && zeta > 0.0, "--zeta", zeta, "be > 0");

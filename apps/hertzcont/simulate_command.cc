@@ -3,6 +3,7 @@
 #include <fstream>
 #include <iostream>
 #include <numbers>
+#include <vector>
 
 #include "commands.h"
 #include "hertzcont/fourier/harmonic_analyzer.h"
@@ -40,21 +41,24 @@ class SimulateCommand final : public Command {
         name(), "time integration (CVODE): a transient or a steady state, CSV time series");
     sub->add_option("--sigma", sigma_, "forcing amplitude Fe/Fs (default: the paper's 0.018 rms)");
     sub->add_option("--zeta", zeta_, "damping ratio (default: the rig's)");
-    sub->add_option("--omega", omega_, "excitation frequency over omega_N")->capture_default_str();
+    omega_option_ = sub->add_option("--omega", omega_, "excitation frequency over omega_N")
+                        ->capture_default_str();
     sub->add_flag("--free", free_, "free vibration from eta = -alpha (sigma = 0)");
     sub->add_option("--alpha", alpha_,
                     "start at eta = -alpha, eta' = 0 (default: free 1.0, forced the static "
                     "equilibrium eta = 0)");
-    sub->add_option("--periods", periods_, "periods to integrate (transient)")
-        ->capture_default_str();
+    periods_option_ = sub->add_option("--periods", periods_, "periods to integrate (transient)")
+                          ->capture_default_str();
     sub->add_flag("--steady-state", steady_,
                   "integrate to the periodic steady state and output its period");
     sub->add_option("--samples-per-period", samples_, "output samples per period (default 64, "
                                                       "steady state 256)");
     sub->add_option("--harmonics", harmonics_, "harmonics reported")->capture_default_str();
-    sub->add_option("--tolerance", tolerance_, "steady-state tolerance")->capture_default_str();
-    sub->add_option("--max-periods", max_periods_, "steady state: give up after this many periods")
-        ->capture_default_str();
+    steady_options_.push_back(sub->add_option("--tolerance", tolerance_, "steady-state tolerance")
+                                  ->capture_default_str());
+    steady_options_.push_back(sub->add_option("--max-periods", max_periods_,
+                                              "steady state: give up after this many periods")
+                                  ->capture_default_str());
     sub->add_option("--rtol", rtol_, "CVODE relative tolerance")->capture_default_str();
     sub->add_option("--csv", csv_, "write the time series to FILE ('-' for stdout)");
     rig_.Register(sub);
@@ -65,6 +69,22 @@ class SimulateCommand final : public Command {
   int Run() override {
     const PhysicalRig rig = rig_.ToRig();
     const RigScales scales = ReduceRig(rig);
+    // Options the run would ignore are refused, not dropped silently.
+    if (free_ && sigma_)
+      throw std::invalid_argument("--sigma cannot be combined with --free (no forcing)");
+    if (free_ && omega_option_->count() > 0) {
+      throw std::invalid_argument("--omega cannot be combined with --free (no forcing)");
+    }
+    for (const CLI::Option* o : steady_options_) {
+      if (!steady_ && o->count() > 0) {
+        throw std::invalid_argument(o->get_name() + " applies to --steady-state only");
+      }
+    }
+    if (steady_ && periods_option_->count() > 0) {
+      throw std::invalid_argument(
+          "--periods sets a transient's length: --steady-state integrates until the orbit "
+          "settles (at most --max-periods)");
+    }
     const double sigma = free_ ? 0.0 : sigma_.value_or(PaperSigma());
     const double zeta = zeta_.value_or(scales.zeta);
     RequireOption(std::isfinite(sigma) && sigma >= 0.0, "--sigma", sigma, "be >= 0");
@@ -251,6 +271,9 @@ class SimulateCommand final : public Command {
   int periods_{50};
   std::optional<int> samples_;
   int harmonics_{8};
+  CLI::Option* omega_option_{nullptr};
+  CLI::Option* periods_option_{nullptr};
+  std::vector<CLI::Option*> steady_options_;  // --tolerance, --max-periods
   double tolerance_{1e-9};
   int max_periods_{20000};
   double rtol_{1e-11};
