@@ -554,8 +554,9 @@ bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, c
   bool evaluated = false;
   // A decoupled factorisation made within the tolerance of y, whose Jacobian the workspace
   // still holds (a carried point's, corrected by a step of ~1e-9): its own null vector,
-  // refined with that Jacobian, is y's to about the drift, as an exact one's is above.
-  if (approximate && ws.jacobian_factorised && ws.drift <= tolerance &&
+  // refined with that Jacobian, is y's to about the drift, as an exact one's is above. (Not
+  // where the determinant is read: that asks for an exact factorisation at y.)
+  if (!determinant_at_y && approximate && ws.jacobian_factorised && ws.drift <= tolerance &&
       RefinedNullVector(problem, ws, y, tolerance, t, &evaluated, /*jacobian_at_y=*/true) &&
       ws.drift <= 1e-3 * std::abs((*t)[ws.n])) {
     return true;

@@ -323,6 +323,8 @@ FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
   return response;
 }
 
+namespace {
+
 // The orbit that the forcing reaches when it is raised from zero at a fixed frequency: `ramp`
 // (whose lambda is the forcing's scale) continued from the static equilibrium u0 (exact at
 // scale 0) to scale 1, through any folds in the forcing. The first crossing of scale 1 lies on
@@ -362,6 +364,8 @@ bool HarmonicBalanceRampStart(const Oscillator& model, const HarmonicLoad& at_om
   *u = end->u;
   return true;
 }
+
+}  // namespace
 
 FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoad& load,
                                       const Vector& q_static,
