@@ -526,6 +526,22 @@ TEST(Cli, FrfFollowsThePeriodTwoOrbitsOfThe1To2Tongue) {
   }
 }
 
+TEST(Cli, APlotWithoutUnstableOrbitsSaysNothingOnStderr) {
+  // A curve with no unstable point had its empty data set plotted all the same, and gnuplot's
+  // "Skipping data file with no valid points" reached the user's terminal.
+  const std::string plot =
+      testing::TempDir() + "hertzcont_stable_" + std::to_string(getpid()) + ".png";
+  const Result r =
+      RunCli("frf --sigma 0.005 --zeta 0.05 --omega-min 0.5 --omega-max 0.7 --plot " + plot);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  std::ifstream png(plot, std::ios::binary);
+  char signature[8] = {};
+  png.read(signature, 8);
+  EXPECT_EQ(std::string(signature + 1, 3), "PNG");
+  std::remove(plot.c_str());
+}
+
 TEST(Cli, FrfJsonCsvAndPlot) {
   const std::string stem = testing::TempDir() + "hertzcont_frf_" + std::to_string(getpid());
   const Result r = RunCli("frf --sigma 0.013 --zeta 0.005 --omega-min 0.9 --omega-max 1.05 --json --csv " +

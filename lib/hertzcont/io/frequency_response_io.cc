@@ -111,9 +111,14 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   script << "$torus << EOD\n" << torus.str() << "\nEOD\n";
   script << "$stable2 << EOD\n" << stable2.str() << "\nEOD\n";
   script << "$unstable2 << EOD\n" << unstable2.str() << "\nEOD\n";
+  // A data set with no points (split ends each with a blank line) is left out of the plot:
+  // gnuplot would warn of it on the user's terminal.
+  const auto has_points = [](const std::ostringstream& set) {
+    return set.str().find_first_not_of('\n') != std::string::npos;
+  };
   script << "plot $stable with lines lw 2 lc rgb '#1f4e99' title '"
          << (any_stability ? "stable" : "branch") << "'";
-  if (!unstable.str().empty()) {
+  if (has_points(unstable)) {
     script << ", $unstable with lines lw 2 dt 2 lc rgb '#c0392b' title 'unstable'";
   }
   if (!r.folds.empty()) {
@@ -124,10 +129,10 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
     script << ", $grazing using 1:2 with points pt 6 ps 2 lw 2 lc rgb '#e67e22' title "
               "'grazing (contact loss)'";
   }
-  if (stable2.str().find_first_not_of('\n') != std::string::npos) {
+  if (has_points(stable2)) {
     script << ", $stable2 with lines lw 2 lc rgb '#8e44ad' title 'period-2 orbits, stable'";
   }
-  if (unstable2.str().find_first_not_of('\n') != std::string::npos) {
+  if (has_points(unstable2)) {
     script << ", $unstable2 with lines lw 2 dt 2 lc rgb '#8e44ad' title 'period-2 orbits, unstable'";
   }
   if (!doubling.str().empty()) {
