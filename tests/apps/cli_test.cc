@@ -638,9 +638,15 @@ TEST(Cli, JumpsLocatesTheRigsJumpDownFoldByShootingWhereTheContactIsLost) {
   EXPECT_FALSE(c["folds"][0]["located"].get<bool>());
   EXPECT_FALSE(c["folds"][0].contains("refined_by"));
   EXPECT_FALSE(c["warnings"].empty());
+  // The text names both: shooting's fold, and harmonic balance's own (its search in contact
+  // loss, unlocated, whose value depends on the path: 0.9184 and 0.91816 have been printed).
   const Result text = RunCli("jumps");
   ASSERT_EQ(text.status, 0) << text.err;
-  EXPECT_NE(text.out.find("(located by shooting; harmonic balance: 0.9184"), std::string::npos)
+  const std::string said = "(located by shooting; harmonic balance: ";
+  const size_t at = text.out.find(said);
+  ASSERT_NE(at, std::string::npos) << text.out;
+  EXPECT_NEAR(std::stod(text.out.substr(at + said.size())), down["unrefined_omega"].get<double>(),
+              1e-8)
       << text.out;
 }
 

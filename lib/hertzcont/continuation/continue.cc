@@ -690,10 +690,22 @@ struct Segment {
     return NAN;
   }
 
-  bool At(double s, Vector* y, Vector* t, int* orientation = nullptr,
-          double* log_abs_det = nullptr) const {
+  // The corrected point at s, into *y (and its tangent into *t). With t_near, *y holds a
+  // corrected point nearby and t_near its tangent: where residuals are exact to rounding
+  // (harmonic balance), Newton then starts from that tangent line's crossing of the
+  // hyperplane, far closer to the branch than the interpolant once a search has closed in (the
+  // benchmark curve's fold searches: the interpolant 4.8e-4 off at every estimate). Shooting's
+  // tangents carry the integrator's noise, and its impacting fold went unlocated from them.
+  bool At(double s, Vector* y, Vector* t, int* orientation = nullptr, double* log_abs_det = nullptr,
+          const Vector* t_near = nullptr) const {
     int iterations = 0;
-    const Vector pred = Predictor(s);
+    Vector pred = Predictor(s);
+    if (t_near != nullptr && problem.CheapResidual()) {
+      // The hyperplane is ta . (y - Predictor(s)) = 0; the line y_near + a t_near crosses it at
+      // a = ta . (Predictor(s) - y_near) / (ta . t_near).
+      const double along = ta.dot(*t_near);
+      if (std::abs(along) > 1e-3) pred = *y + (ta.dot(pred - *y) / along) * *t_near;
+    }
     if (!Correct(problem, ws, ta, pred, options, y, &iterations)) return false;
     if (t == nullptr) return true;
     if (!TangentAfterCorrection(problem, ws, *y, ta, t, kEventTangentTolerance,
@@ -924,7 +936,11 @@ void LocateEvents(const ContinuationProblem& problem, Workspace& ws,
       before_s = last_s;
       t_before.swap(t);  // t is overwritten next (two buffers, swapped: no allocation)
       last_s = NAN;
-      if (!segment.At(s, &y, &t, &orientation)) return false;
+      if (!segment.At(
+              s, &y, &t, &orientation, nullptr,
+              std::isfinite(before_s) && t_before.size() == y.size() ? &t_before : nullptr)) {
+        return false;
+      }
       last_s = s;
       *value = which == -1 ? t[n] : MonitorsAt(problem, y)[which];
       if (std::abs(*value) < best_value) {
