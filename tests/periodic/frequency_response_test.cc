@@ -198,8 +198,12 @@ TEST(FrequencyResponse, FewerSamplesWhereTheForceAllowsThemKeepTheCurve) {
   // Three samples per harmonic where the force's aliases are negligible (the default) against
   // four everywhere: two discretisations of the same curve. The aliases allowed (a tenth of
   // the truncation tolerance, 1e-9, in the force) bound the orbits' differences: 1e-10.
-  // Measured: 8 points with 64 samples instead of 128 or 32 instead of 64; the jump-down fold
-  // 1.8e-13 apart in omega and 8e-12 in eta_min, the points 1.9e-12 at most.
+  // The folds of the two curves; and each point of the lean curve against its orbit solved
+  // again at its omega and H with four samples per harmonic (the two curves' points need not
+  // lie at the same places along the branch: comparing them by index had measured how far
+  // their steps drifted apart, 3e-10 in eta_min with harmonic balance's larger tangent turn).
+  // Measured: 4 points with 64 samples instead of 128, the folds 2e-13 apart in omega and
+  // 8e-12 in eta_min, those points 2.6e-11 from their orbits with 128.
   FrequencyResponseOptions options;
   options.stability = false;
   const FrequencyResponse lean = HertzFrequencyResponse(0.013, 0.005, options);
@@ -208,17 +212,25 @@ TEST(FrequencyResponse, FewerSamplesWhereTheForceAllowsThemKeepTheCurve) {
   ASSERT_NO_FATAL_FAILURE(ExpectTheSameTwoFolds(lean, four, 1e-11, 1e-10));
   EXPECT_NEAR(lean.folds[0].orbit.ft_rms, four.folds[0].orbit.ft_rms, 1e-10);
   EXPECT_NEAR(lean.folds[1].orbit.ft_rms, four.folds[1].orbit.ft_rms, 1e-10);
-  ASSERT_EQ(lean.points.size(), four.points.size());
+  const HertzContact model(0.005);
   int fewer = 0;
   double worst = 0.0;
-  for (size_t i = 0; i < lean.points.size(); ++i) {
-    const OrbitSummary& a = lean.points[i].orbit;
-    const OrbitSummary& b = four.points[i].orbit;
-    worst = std::max({worst, std::abs(lean.points[i].omega - four.points[i].omega),
-                      std::abs(a.eta_min - b.eta_min), std::abs(a.eta_max - b.eta_max),
-                      std::abs(a.ft_rms - b.ft_rms)});
+  for (const ResponsePoint& p : lean.points) {
+    const OrbitSummary& a = p.orbit;
     EXPECT_GE(a.samples, 3 * a.harmonics);
-    if (a.samples < 4 * a.harmonics) ++fewer;
+    if (a.samples >= 4 * a.harmonics) continue;
+    ++fewer;
+    HarmonicBalanceOptions at_four;
+    at_four.harmonics = a.harmonics;
+    at_four.adaptive = false;
+    at_four.hill_harmonics = 0;
+    const HarmonicBalance again(model, HertzContact::Load(0.013, 0.0), at_four);
+    ASSERT_GE(again.num_samples(), 4 * a.harmonics);
+    Vector u = p.harmonics;
+    ASSERT_TRUE(SolveAtFixedLambda(again, p.omega, &u));
+    const OrbitSummary b = again.Summarize(u, p.omega);
+    worst = std::max({worst, std::abs(a.eta_min - b.eta_min), std::abs(a.eta_max - b.eta_max),
+                      std::abs(a.ft_rms - b.ft_rms)});
   }
   EXPECT_LT(worst, 1e-10);
   EXPECT_GE(fewer, 4);

@@ -25,14 +25,16 @@ constexpr double kOmegaStepPerZeta = 5.0;
 
 bool FrequencyResponseOptions::IsValid(std::string* why) const {
   return CheckNested(harmonic_balance, "harmonic_balance", why) &&
-         CheckNested(shooting, "shooting", why) &&
-         CheckNested(continuation, "continuation", why) &&
-         CheckField(std::isfinite(omega_min) && omega_min > 0.0, "omega_min", omega_min,
-                    "be > 0", why) &&
+         CheckNested(shooting, "shooting", why) && CheckNested(continuation, "continuation", why) &&
+         CheckField(std::isfinite(omega_min) && omega_min > 0.0, "omega_min", omega_min, "be > 0",
+                    why) &&
          CheckField(std::isfinite(omega_max) && omega_max > omega_min, "omega_max", omega_max,
                     "be > omega_min", why) &&
          CheckField(shooting_segments >= 1 && shooting_segments <= 64, "shooting_segments",
-                    shooting_segments, "lie in [1, 64]", why);
+                    shooting_segments, "lie in [1, 64]", why) &&
+         CheckField(harmonic_balance_tangent_angle > 0.0 && harmonic_balance_tangent_angle < 1.5,
+                    "harmonic_balance_tangent_angle", harmonic_balance_tangent_angle,
+                    "lie in (0, 1.5) rad", why);
 }
 
 std::string FrequencyResponse::BriefReport() const {
@@ -376,6 +378,9 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
                       load.amplitude.size() == model.num_dofs(),
                   "FrequencyResponseOf: q_static or the load does not match the model");
   ContinuationOptions continuation = options.continuation;
+  if (options.method == PeriodicMethod::kHarmonicBalance) {
+    continuation.max_tangent_angle = options.harmonic_balance_tangent_angle;
+  }
   continuation.lambda_min = options.omega_min;
   continuation.lambda_max = options.omega_max;
   continuation.direction = options.from_above ? -1 : +1;

@@ -25,8 +25,15 @@ struct FrequencyResponseOptions {
   double omega_max{1.1};   ///< end of the sweep
   HarmonicBalanceOptions harmonic_balance{};
   ShootingOptions shooting{};
-  /// Continuation settings; lambda_min/lambda_max are taken from omega_min/omega_max.
+  /// Continuation settings; lambda_min/lambda_max are taken from omega_min/omega_max, and
+  /// harmonic balance's max_tangent_angle from harmonic_balance_tangent_angle.
   ContinuationOptions continuation{};
+  /// Harmonic balance's largest turn of the tangent per step (rad); shooting's curves keep
+  /// continuation.max_tangent_angle (0.6), their correctors working on noisy residuals.
+  /// Harmonic balance's residuals are exact to rounding and its correctors converge from
+  /// further: the benchmark curve takes 22 points and 192 evaluations at 0.8 against 24 and
+  /// 207 at 0.6 (5.5 % fewer instructions), with the same folds.
+  double harmonic_balance_tangent_angle{0.8};
   bool stability{true};    ///< Hill's method at every point (hill_harmonics > 0)
   /// Stop once two folds are located (the jumps query), instead of running to the end.
   bool stop_after_two_folds{false};
