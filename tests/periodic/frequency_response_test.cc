@@ -39,6 +39,10 @@ TEST(FrequencyResponseOptions, DefaultsAreValid) {
   bad.omega_max = 0.5;
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_EQ(why, "omega_max = 0.5 must be > omega_min");
+  FrequencyResponseOptions no_turn;
+  no_turn.harmonic_balance_tangent_angle = 0.0;
+  EXPECT_FALSE(no_turn.IsValid(&why));
+  EXPECT_EQ(why, "harmonic_balance_tangent_angle = 0 must lie in (0, 1.5) rad");
 }
 
 TEST(FrequencyResponse, FoldsApproachMultipleScalesAtTheFourthOrder) {
