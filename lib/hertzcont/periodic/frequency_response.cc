@@ -386,6 +386,11 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
   continuation.direction = options.from_above ? -1 : +1;
   const double omega_start = options.from_above ? options.omega_max : options.omega_min;
   if (options.stop_after_two_folds) continuation.stop_after_folds = 2;
+  // The load at the start's frequency, for a ramp of the forcing where the linear response is
+  // no start (ForcingRampEnd).
+  HarmonicLoad at_start = load;
+  at_start.omega = omega_start;
+  constexpr const char* kNoRamp = "; nor did raising the forcing from zero there reach an orbit";
   FrequencyResponse response;
 
   if (options.method == PeriodicMethod::kShooting) {
@@ -420,8 +425,6 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
     if (traced.summary.termination == ContinuationTermination::kInitialPointFailed) {
       // Harmonic balance's ramp first (much the faster); where it fails (contact loss, where
       // its switched force converges slowly in H), shooting's own.
-      HarmonicLoad at_start = load;
-      at_start.omega = omega_start;
       HarmonicBalance start(model, load, options.harmonic_balance);
       Vector u;
       if (HarmonicBalanceRampStart(model, at_start, q_static, options, &start, &u)) {
@@ -443,7 +446,7 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
       if (ramped) {
         traced = trace(shooting_options);
       } else {
-        traced.summary.message += "; nor did raising the forcing from zero there reach an orbit";
+        traced.summary.message += kNoRamp;
       }
     }
     // The integrator's noise, amplified by the inverse Jacobian, can exceed Newton's
@@ -471,14 +474,12 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
   Branch branch = Continue(problem, problem.LinearGuess(q_static, omega_start), omega_start,
                            continuation, observer);
   if (branch.summary.termination == ContinuationTermination::kInitialPointFailed) {
-    HarmonicLoad at_start = load;
-    at_start.omega = omega_start;
     Vector u;
     if (HarmonicBalanceRampStart(model, at_start, q_static, options, &problem, &u)) {
       branch = Continue(problem, u, omega_start, continuation, observer);
       response.started_by_forcing_ramp = true;
     } else {
-      branch.summary.message += "; nor did raising the forcing from zero there reach an orbit";
+      branch.summary.message += kNoRamp;
     }
   }
   response.summary = branch.summary;
