@@ -5,6 +5,7 @@
 #include <complex>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "commands.h"
 #include "hertzcont/analytic/contact_loss_estimate.h"
@@ -191,21 +192,23 @@ class ResponseCommandBase : public Command {
     // Far past the cusp the branch from --omega-min can fold back to it (sigma = 0.3, zeta =
     // 0.0086: up to a fold at 0.836 and back to 0.6): the window above its turn lies on another
     // branch, which this run does not trace.
-    if (!events_only && r.summary.termination == ContinuationTermination::kReachedBoundary &&
-        r.points.size() > 1 && r.points.back().omega == r.points.front().omega) {
+    if (!events_only && ReturnsToItsStart(r) && &r != followed_turn_) {
       double highest = r.points.front().omega;
       for (const auto& p : r.points) highest = std::max(highest, p.omega);
       for (const auto& f : r.folds) highest = std::max(highest, f.omega);
       double lowest = r.points.front().omega;
       for (const auto& p : r.points) lowest = std::min(lowest, p.omega);
       for (const auto& f : r.folds) lowest = std::min(lowest, f.omega);
-      const bool up = !from_above_;
+      const bool up = r.points.front().omega <= r.points[1].omega;
       warnings.push_back(std::string("the branch turned back to --omega-") + (up ? "min" : "max") +
                          " = " + Num(r.points.front().omega, 6) +
                          " from omega = " + Num(up ? highest : lowest, 6) + ": the response " +
-                         (up ? "above" : "below") +
-                         " it lies on another branch, not traced here; rerun " +
-                         (up ? "with --from-above" : "without --from-above"));
+                         (up ? "above" : "below") + " it lies on another branch" +
+                         (other_branch_failure_.empty()
+                              ? ", not traced here; rerun " +
+                                    std::string(up ? "with --from-above" : "without --from-above")
+                              : ", whose tracing from --omega-" + std::string(up ? "max" : "min") +
+                                    " failed: " + other_branch_failure_));
     }
     if (r.summary.termination == ContinuationTermination::kMaxPoints && !r.points.empty()) {
       warnings.push_back("the curve stopped at --max-points = " + std::to_string(r.summary.points) +
@@ -322,7 +325,11 @@ class ResponseCommandBase : public Command {
   bool no_refine_{false};
   int max_harmonics_{128};
   double tolerance_{1e-9};
-  bool from_above_{false};  // frf --from-above (the curve's direction, which Warnings reads)
+  bool from_above_{false};  // frf --from-above (the curve's direction)
+  // frf: the branch that turned back to its start, once the branch from the window's other
+  // end has been traced too (Warnings then says nothing of the turn), or why that failed.
+  const FrequencyResponse* followed_turn_{nullptr};
+  std::string other_branch_failure_;
   int max_points_{5000};
   int segments_{1};
   RigArguments rig_;
@@ -375,6 +382,23 @@ class FrfCommand final : public ResponseCommandBase {
     Progress progress(StderrIsTerminal() && !json_);
     const FrequencyResponse r = Trace(sigma, zeta, &options, &progress, &note_);
     if (!r.ok()) throw RunFailed(r, method_ == "shooting", note_);
+    // Far past the cusp the branch can turn back to its start (sigma = 0.3: up from 0.6 to a
+    // fold at 0.836 and back to 0.6): the rest of the window lies on the branch from its
+    // other end, traced here too, by the same method.
+    std::optional<FrequencyResponse> other;
+    if (ReturnsToItsStart(r)) {
+      FrequencyResponseOptions reverse = options;
+      reverse.from_above = !options.from_above;
+      other = HertzFrequencyResponse(sigma, zeta, reverse, &progress);
+      if (other->ok() && !other->points.empty()) {
+        followed_turn_ = &r;
+      } else {
+        other_branch_failure_ = other->summary.BriefReport();
+        other.reset();
+      }
+    }
+    std::vector<const FrequencyResponse*> traced{&r};
+    if (other) traced.push_back(&*other);
     std::vector<FrequencyResponse> doubled;
     if (period_doubled_) {
       for (const ResponseEvent& e : r.events) {
@@ -389,11 +413,11 @@ class FrfCommand final : public ResponseCommandBase {
 
     if (csv_) {
       if (*csv_ == "-") {
-        WriteFrequencyResponseCsv(r, &scales, std::cout);
+        WriteFrequencyResponseCsv(traced, &scales, std::cout);
       } else {
         std::ofstream out(*csv_);
         if (!out) throw std::invalid_argument("--csv = '" + *csv_ + "' cannot be written");
-        WriteFrequencyResponseCsv(r, &scales, out);
+        WriteFrequencyResponseCsv(traced, &scales, out);
       }
     }
     if (plot_) {
@@ -401,10 +425,16 @@ class FrfCommand final : public ResponseCommandBase {
       plot.quantity = plot_quantity_ == "load" ? PlotQuantity::kLoadRms : PlotQuantity::kAmplitude;
       plot.rig = scales;
       for (const FrequencyResponse& b : doubled) plot.period_doubled.push_back(&b);
+      if (other) plot.other_branches.push_back(&*other);
       PlotFrequencyResponse(r, plot, *plot_);
     }
     if (json_) {
       nlohmann::json document = Json(r, scales, rig);
+      if (other) {
+        nlohmann::json branch = BranchJson(*other, scales);
+        branch["traced_from"] = options.from_above ? "omega_min" : "omega_max";
+        document["other_branch"] = branch;
+      }
       if (period_doubled_) {
         nlohmann::json branches = nlohmann::json::array();
         size_t next = 0;
@@ -423,6 +453,14 @@ class FrfCommand final : public ResponseCommandBase {
     }
     if (csv_ && *csv_ == "-") return kExitOk;
     PrintText(r, scales);
+    if (other) {
+      std::cout << "\nThe branch from --omega-" << (options.from_above ? "min" : "max") << " = "
+                << Num(options.from_above ? omega_min_ : omega_max_)
+                << (options.from_above ? " up" : " down")
+                << " (the one above turned back to --omega-" << (options.from_above ? "max" : "min")
+                << " before reaching it):\n";
+      PrintBranch(*other, scales);
+    }
     for (const FrequencyResponse& b : doubled) {
       std::cout << "\nPeriod-2 orbits (shooting over two forcing periods; multipliers of the two-period map):\n";
       std::vector<std::vector<std::string>> rows{{"omega", "f [Hz]", "eta_min", "eta_max", "ft_rms", "stable"}};
@@ -438,6 +476,20 @@ class FrfCommand final : public ResponseCommandBase {
 
  private:
   nlohmann::json Json(const FrequencyResponse& r, const RigScales& scales, const PhysicalRig& rig) const {
+    nlohmann::json document = {{"sigma", r.sigma},
+                               {"zeta", r.zeta},
+                               {"method", method_},
+                               {"note", note_},
+                               {"started_by_forcing_ramp", r.started_by_forcing_ramp},
+                               {"omega_min", omega_min_},
+                               {"omega_max", omega_max_}};
+    document.update(BranchJson(r, scales));
+    document["rig"] = RigJson(rig, scales);
+    return document;
+  }
+
+  // A branch's points, events, summary and warnings.
+  nlohmann::json BranchJson(const FrequencyResponse& r, const RigScales& scales) const {
     nlohmann::json points = nlohmann::json::array();
     for (const ResponsePoint& p : r.points) points.push_back(PointJson(p, r, scales));
     nlohmann::json folds = nlohmann::json::array(), grazing = nlohmann::json::array(),
@@ -445,14 +497,7 @@ class FrfCommand final : public ResponseCommandBase {
     for (const auto& e : r.folds) folds.push_back(EventJson(e, scales));
     for (const auto& e : r.grazing) grazing.push_back(EventJson(e, scales));
     for (const auto& e : r.events) events.push_back(EventJson(e, scales));
-    return {{"sigma", r.sigma},
-            {"zeta", r.zeta},
-            {"method", method_},
-            {"note", note_},
-            {"started_by_forcing_ramp", r.started_by_forcing_ramp},
-            {"omega_min", omega_min_},
-            {"omega_max", omega_max_},
-            {"points", points},
+    return {{"points", points},
             {"folds", folds},
             {"grazing", grazing},
             {"events", events},
@@ -465,8 +510,7 @@ class FrfCommand final : public ResponseCommandBase {
               {"adaptations", r.summary.adaptations},
               {"seconds", r.summary.seconds},
               {"report", r.summary.BriefReport()}}},
-            {"warnings", Warnings(r, /*events_only=*/false)},
-            {"rig", RigJson(rig, scales)}};
+            {"warnings", Warnings(r, /*events_only=*/false)}};
   }
 
   void PrintText(const FrequencyResponse& r, const RigScales& scales) const {
@@ -475,6 +519,11 @@ class FrfCommand final : public ResponseCommandBase {
               << ", zeta = " << Num(r.zeta) << ", omega in [" << Num(omega_min_) << ", "
               << Num(omega_max_) << "], f_N = " << Num(scales.f_n, 8) << " Hz\n";
     if (!note_.empty()) std::cout << "note: " << note_ << "\n";
+    PrintBranch(r, scales);
+  }
+
+  // A branch's table, events, summary and warnings.
+  void PrintBranch(const FrequencyResponse& r, const RigScales& scales) const {
     std::vector<std::vector<std::string>> rows{{"omega", "f [Hz]", "eta_min", "eta_max", "amp_h1",
                                                 "ft_rms", "ft_rms [N]", "stable", "H"}};
     for (const ResponsePoint& p : r.points) {

@@ -429,35 +429,68 @@ TEST(Cli, FrfWithoutAHarmonicBalanceStartTracesByShooting) {
   EXPECT_NE(hb.err.find("raising the forcing"), std::string::npos) << hb.err;
 }
 
-TEST(Cli, FrfSaysWhenItsBranchTurnsBackAndTracesTheOtherFromAbove) {
+TEST(Cli, FrfTracesTheBranchFromTheOtherEndWhenItsBranchTurnsBack) {
   // sigma = 0.3 at the rig's zeta: the branch from omega = 0.6 impacts, folds at 0.836 and
-  // returns to 0.6, leaving [0.84, 2.5] untraced (it had said nothing of it).
-  const Result below =
-      RunCli("frf --sigma 0.3 --omega-min 0.6 --omega-max 2.5 --no-stability --json");
-  ASSERT_EQ(below.status, 0) << below.err;
-  const auto b = nlohmann::json::parse(below.out);
-  ASSERT_FALSE(b["warnings"].empty());
-  bool said = false;
-  for (const auto& w : b["warnings"]) {
-    said = said || w.get<std::string>().find("rerun with --from-above") != std::string::npos;
-  }
-  EXPECT_TRUE(said) << b["warnings"];
-  const Result above =
-      RunCli("frf --sigma 0.3 --omega-min 0.6 --omega-max 2.5 --no-stability --from-above --json");
-  ASSERT_EQ(above.status, 0) << above.err;
-  const auto a = nlohmann::json::parse(above.out);
-  const auto& points = a["points"];
+  // returns to 0.6. The rest of [0.6, 2.5] lies on the branch from 2.5 down, which frf traces
+  // too (it had left that part untraced, and then only warned of it).
+  const std::string csv =
+      testing::TempDir() + "hertzcont_turn_" + std::to_string(getpid()) + ".csv";
+  const std::string plot =
+      testing::TempDir() + "hertzcont_turn_" + std::to_string(getpid()) + ".png";
+  const Result both =
+      RunCli("frf --sigma 0.3 --omega-min 0.6 --omega-max 2.5 --no-stability --json --csv " + csv +
+             " --plot " + plot);
+  ASSERT_EQ(both.status, 0) << both.err;
+  EXPECT_EQ(both.err, "");  // gnuplot drew both branches without a complaint
+  std::ifstream png(plot, std::ios::binary);
+  char signature[8] = {};
+  png.read(signature, 8);
+  EXPECT_EQ(std::string(signature + 1, 3), "PNG");
+  std::remove(plot.c_str());
+  const auto j = nlohmann::json::parse(both.out);
+  ASSERT_GE(j["points"].size(), 10u);
+  EXPECT_EQ(j["points"].front()["omega"].get<double>(), 0.6);
+  EXPECT_EQ(j["points"].back()["omega"].get<double>(), 0.6);
+  ASSERT_TRUE(j.contains("other_branch")) << both.out.substr(0, 400);
+  const auto& other = j["other_branch"];
+  EXPECT_EQ(other["traced_from"], "omega_max");
+  const auto& points = other["points"];
   ASSERT_GE(points.size(), 10u);
   EXPECT_EQ(points.front()["omega"].get<double>(), 2.5);
   EXPECT_EQ(points.back()["omega"].get<double>(), 0.6);
-  for (const auto& w : a["warnings"]) {
-    EXPECT_EQ(w.get<std::string>().find("turned back"), std::string::npos) << w;
+  for (const auto* warnings : {&j["warnings"], &other["warnings"]}) {
+    for (const auto& w : *warnings) {
+      EXPECT_EQ(w.get<std::string>().find("turned back"), std::string::npos) << w;
+    }
   }
   // Far above resonance the response is the linear one to O(sigma^2): half its swing about
   // sigma / |1 - omega^2| = 0.0571 at omega = 2.5.
   const double swing =
       points.front()["eta_max"].get<double>() - points.front()["eta_min"].get<double>();
   EXPECT_NEAR(0.5 * swing, 0.3 / 5.25, 0.005);
+  // The CSV holds both branches, numbered in its last column.
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.substr(line.rfind(',') + 1), "branch");
+  size_t rows[3] = {0, 0, 0};
+  while (std::getline(in, line)) {
+    const int branch = std::stoi(line.substr(line.rfind(',') + 1));
+    ASSERT_TRUE(branch == 1 || branch == 2) << line;
+    ++rows[branch];
+  }
+  EXPECT_EQ(rows[1], j["points"].size());
+  EXPECT_EQ(rows[2], points.size());
+  std::remove(csv.c_str());
+
+  // --from-above starts on the second branch, which reaches --omega-min: one branch, the same.
+  const Result above =
+      RunCli("frf --sigma 0.3 --omega-min 0.6 --omega-max 2.5 --no-stability --from-above --json");
+  ASSERT_EQ(above.status, 0) << above.err;
+  const auto a = nlohmann::json::parse(above.out);
+  EXPECT_FALSE(a.contains("other_branch"));
+  ASSERT_EQ(a["points"].size(), points.size());
+  EXPECT_EQ(a["points"].back()["eta_min"], points.back()["eta_min"]);
 }
 
 TEST(Cli, ContactLossGivesSigmaStarTheBoundaryAndAPlot) {

@@ -20,21 +20,29 @@ double Quantity(const OrbitSummary& o, PlotQuantity q) {
 
 void WriteFrequencyResponseCsv(const FrequencyResponse& r, const RigScales* rig,
                                std::ostream& out) {
+  WriteFrequencyResponseCsv(std::vector<const FrequencyResponse*>{&r}, rig, out);
+}
+
+void WriteFrequencyResponseCsv(const std::vector<const FrequencyResponse*>& branches,
+                               const RigScales* rig, std::ostream& out) {
   out << "omega,eta_min,eta_max,amp_h1,ft_rms,mean_load,stable,contact_loss,harmonics,"
          "truncation_estimate,multiplier_1_abs,multiplier_2_abs";
   if (rig != nullptr) out << ",f_hz,ft_rms_n";
-  out << "\n";
-  for (const ResponsePoint& p : r.points) {
-    const auto multiplier = [&](size_t i) {
-      return i < p.multipliers.size() ? Full(std::abs(p.multipliers[i])) : std::string();
-    };
-    out << Full(p.omega) << ',' << Full(p.orbit.eta_min) << ',' << Full(p.orbit.eta_max) << ','
-        << Full(p.orbit.amp_h1) << ',' << Full(p.orbit.ft_rms) << ',' << Full(p.orbit.mean_load)
-        << ',' << (p.multipliers.empty() ? "" : (p.stable ? "1" : "0")) << ','
-        << (p.contact_loss ? 1 : 0) << ',' << p.orbit.harmonics << ','
-        << Full(p.orbit.truncation_estimate) << ',' << multiplier(0) << ',' << multiplier(1);
-    if (rig != nullptr) out << ',' << Full(rig->FrequencyHz(p.omega)) << ',' << Full(rig->Load(p.orbit.ft_rms));
-    out << "\n";
+  out << ",branch\n";
+  for (size_t b = 0; b < branches.size(); ++b) {
+    for (const ResponsePoint& p : branches[b]->points) {
+      const auto multiplier = [&](size_t i) {
+        return i < p.multipliers.size() ? Full(std::abs(p.multipliers[i])) : std::string();
+      };
+      out << Full(p.omega) << ',' << Full(p.orbit.eta_min) << ',' << Full(p.orbit.eta_max) << ','
+          << Full(p.orbit.amp_h1) << ',' << Full(p.orbit.ft_rms) << ',' << Full(p.orbit.mean_load)
+          << ',' << (p.multipliers.empty() ? "" : (p.stable ? "1" : "0")) << ','
+          << (p.contact_loss ? 1 : 0) << ',' << p.orbit.harmonics << ','
+          << Full(p.orbit.truncation_estimate) << ',' << multiplier(0) << ',' << multiplier(1);
+      if (rig != nullptr)
+        out << ',' << Full(rig->FrequencyHz(p.omega)) << ',' << Full(rig->Load(p.orbit.ft_rms));
+      out << ',' << b + 1 << "\n";
+    }
   }
 }
 
@@ -86,24 +94,33 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
     solid << "\n";
     dashed << "\n";
   };
-  split(r, stable, unstable);
+  std::vector<const FrequencyResponse*> period1{&r};
+  period1.insert(period1.end(), options.other_branches.begin(), options.other_branches.end());
+  bool any_folds = false, any_grazing = false;
+  for (const FrequencyResponse* branch : period1) {
+    split(*branch, stable, unstable);
+    for (const ResponseEvent& f : branch->folds) {
+      folds << Full(f.omega) << " " << Full(Quantity(f.orbit, options.quantity)) << " \"jump "
+            << f.jump << (f.located ? "" : " (not located)") << "\"\n";
+      any_folds = true;
+    }
+    for (const ResponseEvent& g : branch->grazing) {
+      grazing << Full(g.omega) << " " << Full(Quantity(g.orbit, options.quantity)) << "\n";
+      any_grazing = true;
+    }
+  }
   for (const FrequencyResponse* branch : options.period_doubled) split(*branch, stable2, unstable2);
-  for (const ResponseEvent& f : r.folds) {
-    folds << Full(f.omega) << " " << Full(Quantity(f.orbit, options.quantity)) << " \"jump "
-          << f.jump << (f.located ? "" : " (not located)") << "\"\n";
-  }
-  for (const ResponseEvent& g : r.grazing) {
-    grazing << Full(g.omega) << " " << Full(Quantity(g.orbit, options.quantity)) << "\n";
-  }
   script << "$stable << EOD\n" << stable.str() << "EOD\n";
   script << "$unstable << EOD\n" << unstable.str() << "\nEOD\n";
   script << "$folds << EOD\n" << folds.str() << "\nEOD\n";
-  for (const ResponseEvent& e : r.events) {
-    if (e.type == "period-doubling") {
-      doubling << Full(e.omega) << " " << Full(Quantity(e.orbit, options.quantity)) << "\n";
-    }
-    if (e.type == "neimark-sacker") {
-      torus << Full(e.omega) << " " << Full(Quantity(e.orbit, options.quantity)) << "\n";
+  for (const FrequencyResponse* branch : period1) {
+    for (const ResponseEvent& e : branch->events) {
+      if (e.type == "period-doubling") {
+        doubling << Full(e.omega) << " " << Full(Quantity(e.orbit, options.quantity)) << "\n";
+      }
+      if (e.type == "neimark-sacker") {
+        torus << Full(e.omega) << " " << Full(Quantity(e.orbit, options.quantity)) << "\n";
+      }
     }
   }
   script << "$grazing << EOD\n" << grazing.str() << "\nEOD\n";
@@ -121,11 +138,11 @@ void PlotFrequencyResponse(const FrequencyResponse& r, const PlotOptions& option
   if (has_points(unstable)) {
     script << ", $unstable with lines lw 2 dt 2 lc rgb '#c0392b' title 'unstable'";
   }
-  if (!r.folds.empty()) {
+  if (any_folds) {
     script << ", $folds using 1:2 with points pt 7 ps 1.5 lc rgb 'black' title 'folds (jumps)'"
            << ", $folds using 1:2:3 with labels offset 1.5,0.8 left notitle";
   }
-  if (!r.grazing.empty()) {
+  if (any_grazing) {
     script << ", $grazing using 1:2 with points pt 6 ps 2 lw 2 lc rgb '#e67e22' title "
               "'grazing (contact loss)'";
   }

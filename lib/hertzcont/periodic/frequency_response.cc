@@ -299,6 +299,11 @@ OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
   return s;
 }
 
+bool ReturnsToItsStart(const FrequencyResponse& r) {
+  return r.summary.termination == ContinuationTermination::kReachedBoundary &&
+         r.points.size() > 1 && r.points.back().omega == r.points.front().omega;
+}
+
 FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,
                                          const FrequencyResponseOptions& options,
                                          ContinuationObserver* observer) {
