@@ -160,8 +160,13 @@ class ResponseCommandBase : public Command {
   // point may sit just above); a curve cut short by --max-points. Over the points and folds
   // (frf) or the folds alone (jumps).
   std::vector<std::string> Warnings(const FrequencyResponse& r, bool events_only) const {
+    return Warnings(r, events_only, method_);
+  }
+  // The same for a branch traced by `method` ("hb" or "shooting").
+  std::vector<std::string> Warnings(const FrequencyResponse& r, bool events_only,
+                                    const std::string& method) const {
     std::vector<std::string> warnings;
-    const bool shooting = method_ == "shooting";
+    const bool shooting = method == "shooting";
     if (std::string w = ContactLossWarning(r, shooting, events_only); !w.empty()) {
       warnings.push_back(std::move(w));
     }
@@ -191,8 +196,8 @@ class ResponseCommandBase : public Command {
     }
     // Far past the cusp the branch from --omega-min can fold back to it (sigma = 0.3, zeta =
     // 0.0086: up to a fold at 0.836 and back to 0.6): the window above its turn lies on another
-    // branch, which this run does not trace.
-    if (!events_only && ReturnsToItsStart(r) && &r != followed_turn_) {
+    // branch, which frf traces from the other end; said here when that failed.
+    if (!events_only && &r == unfollowed_turn_) {
       double highest = r.points.front().omega;
       for (const auto& p : r.points) highest = std::max(highest, p.omega);
       for (const auto& f : r.folds) highest = std::max(highest, f.omega);
@@ -203,12 +208,9 @@ class ResponseCommandBase : public Command {
       warnings.push_back(std::string("the branch turned back to --omega-") + (up ? "min" : "max") +
                          " = " + Num(r.points.front().omega, 6) +
                          " from omega = " + Num(up ? highest : lowest, 6) + ": the response " +
-                         (up ? "above" : "below") + " it lies on another branch" +
-                         (other_branch_failure_.empty()
-                              ? ", not traced here; rerun " +
-                                    std::string(up ? "with --from-above" : "without --from-above")
-                              : ", whose tracing from --omega-" + std::string(up ? "max" : "min") +
-                                    " failed: " + other_branch_failure_));
+                         (up ? "above" : "below") +
+                         " it lies on another branch, whose tracing from --omega-" +
+                         (up ? "max" : "min") + " failed: " + other_branch_failure_);
     }
     if (r.summary.termination == ContinuationTermination::kMaxPoints && !r.points.empty()) {
       warnings.push_back("the curve stopped at --max-points = " + std::to_string(r.summary.points) +
@@ -228,10 +230,15 @@ class ResponseCommandBase : public Command {
   // method_, are then shooting's.
   FrequencyResponse Trace(double sigma, double zeta, FrequencyResponseOptions* options,
                           ContinuationObserver* progress, std::string* note) {
+    return Trace(sigma, zeta, options, progress, note, &method_);
+  }
+  // The same with the method ("hb" or "shooting") in and out of *method.
+  FrequencyResponse Trace(double sigma, double zeta, FrequencyResponseOptions* options,
+                          ContinuationObserver* progress, std::string* note, std::string* method) {
     FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, *options, progress);
     // A start that even the forcing's ramp does not reach lies in contact loss, as a rule.
     const bool no_start = r.summary.termination == ContinuationTermination::kInitialPointFailed;
-    if (r.ok() || method_ != "hb" || method_option_->count() > 0 ||
+    if (r.ok() || *method != "hb" || method_option_->count() > 0 ||
         (!no_start && (r.points.empty() || !r.points.back().contact_loss))) {
       NoteHowTraced(r, *options, note);
       return r;
@@ -243,7 +250,7 @@ class ResponseCommandBase : public Command {
                      : "harmonic balance stalled at omega = " + Num(r.points.back().omega, 6) +
                            ", where the orbit loses contact (eta_min = " +
                            Num(r.points.back().orbit.eta_min, 6) + "): traced by shooting instead";
-    method_ = "shooting";
+    *method = "shooting";
     options->method = PeriodicMethod::kShooting;
     options->refine_folds_by_shooting = false;
     r = HertzFrequencyResponse(sigma, zeta, *options, progress);
@@ -326,9 +333,9 @@ class ResponseCommandBase : public Command {
   int max_harmonics_{128};
   double tolerance_{1e-9};
   bool from_above_{false};  // frf --from-above (the curve's direction)
-  // frf: the branch that turned back to its start, once the branch from the window's other
-  // end has been traced too (Warnings then says nothing of the turn), or why that failed.
-  const FrequencyResponse* followed_turn_{nullptr};
+  // frf: a branch that turned back to its start and whose branch from the window's other end
+  // could not be traced (Warnings says so), and why.
+  const FrequencyResponse* unfollowed_turn_{nullptr};
   std::string other_branch_failure_;
   int max_points_{5000};
   int segments_{1};
@@ -384,15 +391,16 @@ class FrfCommand final : public ResponseCommandBase {
     if (!r.ok()) throw RunFailed(r, method_ == "shooting", note_);
     // Far past the cusp the branch can turn back to its start (sigma = 0.3: up from 0.6 to a
     // fold at 0.836 and back to 0.6): the rest of the window lies on the branch from its
-    // other end, traced here too, by the same method.
+    // other end, traced here too (by shooting if harmonic balance stalls on it, as for the
+    // first).
     std::optional<FrequencyResponse> other;
-    if (ReturnsToItsStart(r)) {
+    std::string other_method = method_, other_note;
+    if (ReturnsToItsStart(r, options)) {
       FrequencyResponseOptions reverse = options;
       reverse.from_above = !options.from_above;
-      other = HertzFrequencyResponse(sigma, zeta, reverse, &progress);
-      if (other->ok() && !other->points.empty()) {
-        followed_turn_ = &r;
-      } else {
+      other = Trace(sigma, zeta, &reverse, &progress, &other_note, &other_method);
+      if (!other->ok() || other->points.empty()) {
+        unfollowed_turn_ = &r;
         other_branch_failure_ = other->summary.BriefReport();
         other.reset();
       }
@@ -431,8 +439,10 @@ class FrfCommand final : public ResponseCommandBase {
     if (json_) {
       nlohmann::json document = Json(r, scales, rig);
       if (other) {
-        nlohmann::json branch = BranchJson(*other, scales);
+        nlohmann::json branch = BranchJson(*other, scales, other_method);
         branch["traced_from"] = options.from_above ? "omega_min" : "omega_max";
+        branch["method"] = other_method;
+        branch["note"] = other_note;
         document["other_branch"] = branch;
       }
       if (period_doubled_) {
@@ -458,8 +468,10 @@ class FrfCommand final : public ResponseCommandBase {
                 << Num(options.from_above ? omega_min_ : omega_max_)
                 << (options.from_above ? " up" : " down")
                 << " (the one above turned back to --omega-" << (options.from_above ? "max" : "min")
-                << " before reaching it):\n";
-      PrintBranch(*other, scales);
+                << " before reaching it), by "
+                << (other_method == "shooting" ? "shooting" : "harmonic balance") << ":\n";
+      if (!other_note.empty()) std::cout << "note: " << other_note << "\n";
+      PrintBranch(*other, scales, other_method);
     }
     for (const FrequencyResponse& b : doubled) {
       std::cout << "\nPeriod-2 orbits (shooting over two forcing periods; multipliers of the two-period map):\n";
@@ -483,13 +495,14 @@ class FrfCommand final : public ResponseCommandBase {
                                {"started_by_forcing_ramp", r.started_by_forcing_ramp},
                                {"omega_min", omega_min_},
                                {"omega_max", omega_max_}};
-    document.update(BranchJson(r, scales));
+    document.update(BranchJson(r, scales, method_));
     document["rig"] = RigJson(rig, scales);
     return document;
   }
 
   // A branch's points, events, summary and warnings.
-  nlohmann::json BranchJson(const FrequencyResponse& r, const RigScales& scales) const {
+  nlohmann::json BranchJson(const FrequencyResponse& r, const RigScales& scales,
+                            const std::string& method) const {
     nlohmann::json points = nlohmann::json::array();
     for (const ResponsePoint& p : r.points) points.push_back(PointJson(p, r, scales));
     nlohmann::json folds = nlohmann::json::array(), grazing = nlohmann::json::array(),
@@ -510,7 +523,7 @@ class FrfCommand final : public ResponseCommandBase {
               {"adaptations", r.summary.adaptations},
               {"seconds", r.summary.seconds},
               {"report", r.summary.BriefReport()}}},
-            {"warnings", Warnings(r, /*events_only=*/false)}};
+            {"warnings", Warnings(r, /*events_only=*/false, method)}};
   }
 
   void PrintText(const FrequencyResponse& r, const RigScales& scales) const {
@@ -519,11 +532,12 @@ class FrfCommand final : public ResponseCommandBase {
               << ", zeta = " << Num(r.zeta) << ", omega in [" << Num(omega_min_) << ", "
               << Num(omega_max_) << "], f_N = " << Num(scales.f_n, 8) << " Hz\n";
     if (!note_.empty()) std::cout << "note: " << note_ << "\n";
-    PrintBranch(r, scales);
+    PrintBranch(r, scales, method_);
   }
 
   // A branch's table, events, summary and warnings.
-  void PrintBranch(const FrequencyResponse& r, const RigScales& scales) const {
+  void PrintBranch(const FrequencyResponse& r, const RigScales& scales,
+                   const std::string& method) const {
     std::vector<std::vector<std::string>> rows{{"omega", "f [Hz]", "eta_min", "eta_max", "amp_h1",
                                                 "ft_rms", "ft_rms [N]", "stable", "H"}};
     for (const ResponsePoint& p : r.points) {
@@ -536,7 +550,7 @@ class FrfCommand final : public ResponseCommandBase {
     PrintTable(rows);
     PrintEvents(r, scales);
     std::cout << r.summary.BriefReport() << "\n";
-    PrintWarnings(Warnings(r, /*events_only=*/false));
+    PrintWarnings(Warnings(r, /*events_only=*/false, method));
   }
 
   static nlohmann::json PointJson(const ResponsePoint& p, const FrequencyResponse& r,

@@ -474,6 +474,63 @@ TEST(FrequencyResponse, HarmonicBalanceDeepInContactLossStallsInsteadOfCreeping)
   EXPECT_NE(why.find("stall_points"), std::string::npos);
 }
 
+TEST(FrequencyResponse, ACurveThatTurnsBackToItsStartSaysSo) {
+  // Far past the cusp (sigma = 0.3): the branch from omega = 0.6 folds at 0.836 and leaves
+  // the window at 0.6 again; the branch from 2.5 runs through to 0.6.
+  FrequencyResponseOptions options;
+  options.omega_min = 0.6;
+  options.omega_max = 2.5;
+  options.stability = false;
+  const FrequencyResponse up = HertzFrequencyResponse(0.3, 0.0086, options);
+  ASSERT_TRUE(up.ok()) << up.BriefReport();
+  EXPECT_TRUE(ReturnsToItsStart(up, options));
+  options.from_above = true;
+  const FrequencyResponse down = HertzFrequencyResponse(0.3, 0.0086, options);
+  ASSERT_TRUE(down.ok()) << down.BriefReport();
+  EXPECT_FALSE(ReturnsToItsStart(down, options));
+  EXPECT_EQ(down.points.back().omega, 0.6);
+  // At sigma = 0.4 on [0.5, 1.5] the branch from 0.5 comes back to within a step of it and
+  // leaves there (its landing on the bound failed): that is a return too.
+  options.from_above = false;
+  options.omega_min = 0.5;
+  options.omega_max = 1.5;
+  const FrequencyResponse back = HertzFrequencyResponse(0.4, 0.0086, options);
+  ASSERT_TRUE(back.ok()) << back.BriefReport();
+  EXPECT_TRUE(ReturnsToItsStart(back, options)) << back.points.back().omega;
+  // The benchmark curve runs from 0.85 through to 1.1.
+  FrequencyResponseOptions benchmark;
+  benchmark.stability = false;
+  EXPECT_FALSE(ReturnsToItsStart(HertzFrequencyResponse(0.013, 0.005, benchmark), benchmark));
+}
+
+TEST(FrequencyResponse, TheMinimumStepKeepsTheDirectionOfTravel) {
+  // sigma = 0.4, zeta = 0.02 from omega = 1.2 down by harmonic balance: at an impacting orbit
+  // near omega = 0.7022 (eta_min = -6.35, 128 harmonics) the corrector fails at every step
+  // down to min_step, where the angle check is waived, and the tangent there came out with
+  // the other sign: each step went back over the last, between two orbits 1e-8 apart in
+  // omega, to max_points (5000 points, 50 s). The branch now keeps its direction there: it
+  // creeps on at min_step, and the stall guard ends it (shooting, exact in contact loss,
+  // passes 0.702 to the window's end: Cli.FrfTracesTheBranchFromTheOtherEndWhenItsBranch-
+  // TurnsBack's runs fall back to it).
+  FrequencyResponseOptions options;
+  options.omega_min = 0.7;
+  options.omega_max = 1.2;
+  options.from_above = true;
+  options.stability = false;
+  options.continuation.max_points = 400;
+  options.continuation.max_step = 0.1;  // frf's default
+  options.harmonic_balance.max_harmonics = 128;
+  options.refine_folds_by_shooting = true;
+  const FrequencyResponse r = HertzFrequencyResponse(0.4, 0.02, options);
+  EXPECT_EQ(r.summary.termination, ContinuationTermination::kStalled) << r.BriefReport();
+  ASSERT_GT(r.points.size(), 20u);
+  EXPECT_LT(r.points.size(), 400u);
+  // Down in omega at every one of the last twenty steps: no going back.
+  for (size_t i = r.points.size() - 20; i < r.points.size(); ++i) {
+    EXPECT_LE(r.points[i].omega, r.points[i - 1].omega) << i;
+  }
+}
+
 TEST(FrequencyResponse, AStartTheLinearGuessMissesIsReachedByRaisingTheForcing) {
   // sigma = 0.02, zeta = 0.005 from omega = 0.98, just above the jump-up fold (0.977): the
   // linear response (amplitude 0.5 against the orbit's 1.13) is too far from the one orbit

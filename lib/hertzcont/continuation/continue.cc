@@ -1309,6 +1309,17 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       orientation_new = accepted ? Orientation(ws, t_new) : 0;
       angle = accepted && !refining ? AngleBetween(t, t_new) : 0.0;
       if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
+      // At the minimum step the angle check is waived, to pass a point where the corrector
+      // fails at every longer step; a tangent turned by more than a right angle there is the
+      // null vector's other sign, not the branch's turn (a fold turns it smoothly): the
+      // direction of travel is kept. Taken as it was, each step went back over the last one:
+      // harmonic balance's branch of sigma = 0.4, zeta = 0.02 from omega = 1.2, deep in
+      // contact loss near 0.702, shuttled between two orbits 1e-8 apart until max_points (50 s).
+      if (accepted && !refining && t_new.dot(t) < 0.0) {
+        t_new = -t_new;
+        orientation_new = -orientation_new;
+        angle = AngleBetween(t, t_new);
+      }
       // A resolved step moves the corrector about curvature h^2 / 2 off the predictor; a jump
       // to another part of the curve (whose tangent may look alike) moves it much further.
       if (accepted && (y_new - predictor).norm() > options.max_corrector_distance * h &&

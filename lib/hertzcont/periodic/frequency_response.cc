@@ -299,9 +299,14 @@ OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r) {
   return s;
 }
 
-bool ReturnsToItsStart(const FrequencyResponse& r) {
-  return r.summary.termination == ContinuationTermination::kReachedBoundary &&
-         r.points.size() > 1 && r.points.back().omega == r.points.front().omega;
+bool ReturnsToItsStart(const FrequencyResponse& r, const FrequencyResponseOptions& options) {
+  if (r.summary.termination != ContinuationTermination::kReachedBoundary || r.points.size() < 2) {
+    return false;
+  }
+  const double start = options.from_above ? options.omega_max : options.omega_min;
+  const double other = options.from_above ? options.omega_min : options.omega_max;
+  const double end = r.points.back().omega;
+  return std::abs(end - start) < std::abs(end - other);
 }
 
 FrequencyResponse HertzFrequencyResponse(double sigma, double zeta,

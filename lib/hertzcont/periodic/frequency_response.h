@@ -117,10 +117,11 @@ struct FrequencyResponse {
 FrequencyResponse HertzPeriodDoubledBranch(double sigma, double zeta, const ResponseEvent& doubling,
                                            const FrequencyResponseOptions& options = {});
 
-/// Whether the curve ended where it started, at the bound it was traced from: its branch turned
-/// back before the window's other end (far past the cusp), and the rest of the window lies on
-/// the branch traced from there (FrequencyResponseOptions::from_above reversed).
-bool ReturnsToItsStart(const FrequencyResponse& response);
+/// Whether the curve, traced with `options`, left its window through the bound it started
+/// from (or within a step of it, where the landing on it failed): its branch turned back
+/// before the window's other end (far past the cusp), and the rest of the window lies on the
+/// branch traced from there (FrequencyResponseOptions::from_above reversed).
+bool ReturnsToItsStart(const FrequencyResponse& response, const FrequencyResponseOptions& options);
 
 /// SPEC.md's orbit quantities from one analysed period (shooting's orbits; no truncation).
 OrbitSummary SummaryOf(const Oscillator& model, const PeriodicResponse& r);
