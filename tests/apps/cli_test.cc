@@ -454,6 +454,8 @@ TEST(Cli, FrfTracesTheBranchFromTheOtherEndWhenItsBranchTurnsBack) {
   ASSERT_TRUE(j.contains("other_branch")) << both.out.substr(0, 400);
   const auto& other = j["other_branch"];
   EXPECT_EQ(other["traced_from"], "omega_max");
+  EXPECT_EQ(other["method"], "hb");  // harmonic balance runs this one through
+  EXPECT_EQ(other["note"], "");
   const auto& points = other["points"];
   ASSERT_GE(points.size(), 10u);
   EXPECT_EQ(points.front()["omega"].get<double>(), 2.5);
