@@ -863,11 +863,27 @@ double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* con
     };
     int best = 0;
     double best_gap = INFINITY;
-    for (int j = 0; j < samples_; ++j) {
-      const double value = sample_gap(j);
-      if (value < best_gap) {
-        best_gap = value;
-        best = j;
+    if (affine && n_ == 1) {
+      // One dof: the gap's least sample is q's least (or, for a negative gradient, largest),
+      // found by a vectorised reduction over the contiguous row (the loop below had been 1 % of
+      // the benchmark curve's instructions).
+      const Eigen::Map<const Vector> q(w.q.data(), samples_);
+      const double g = gap_gradient_(i, 0);
+      Eigen::Index j = 0;
+      if (g >= 0.0) {
+        q.minCoeff(&j);
+      } else {
+        q.maxCoeff(&j);
+      }
+      best = static_cast<int>(j);
+      best_gap = sample_gap(best);
+    } else {
+      for (int j = 0; j < samples_; ++j) {
+        const double value = sample_gap(j);
+        if (value < best_gap) {
+          best_gap = value;
+          best = j;
+        }
       }
     }
     // Newton on d gap / d phi = 0 along the series, from the parabola's vertex through the
