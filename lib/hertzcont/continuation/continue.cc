@@ -576,7 +576,8 @@ bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, c
 // folds' signs (the error is also kept below a thousandth of the lambda component): 1e-6
 // moves a predictor by h 1e-6, far below what its corrector removes, and cost the benchmark
 // curve 3 % fewer instructions than 1e-9 (the same folds, to the bit); in event location,
-// below the folds' test-function tolerance (1e-12).
+// below the folds' test-function tolerance (1e-12). (1e-5 would save another 0.9 %, but the
+// points' tangents, which a caller may use, would then be good to 2e-5 only.)
 constexpr double kPointTangentTolerance = 1e-6;
 constexpr double kEventTangentTolerance = 1e-14;
 
@@ -620,8 +621,9 @@ Vector MonitorsAt(const ContinuationProblem& problem, const Vector& y) {
 BranchPoint MakePoint(const ContinuationProblem& problem, const Vector& y, const Vector& t,
                       int iterations) {
   const int n = static_cast<int>(y.size()) - 1;
-  return BranchPoint{
-      y.head(n), y[n], t, MonitorsAt(problem, y), iterations, 0, problem.discretisation()};
+  BranchPoint point{y.head(n), y[n], t, Vector(), iterations, 0, problem.discretisation()};
+  problem.Monitors(point.u, point.lambda, &point.monitors);  // u itself: no copy of y's head
+  return point;
 }
 
 Vector Stack(const Vector& u, double lambda) {
