@@ -407,10 +407,17 @@ class FrfCommand final : public ResponseCommandBase {
     }
     std::vector<const FrequencyResponse*> traced{&r};
     if (other) traced.push_back(&*other);
+    // The period doublings of both branches, each with its period-2 branch.
+    std::vector<const ResponseEvent*> doublings;
     std::vector<FrequencyResponse> doubled;
     if (period_doubled_) {
-      for (const ResponseEvent& e : r.events) {
-        if (e.type != "period-doubling") continue;
+      for (const FrequencyResponse* branch : traced) {
+        for (const ResponseEvent& e : branch->events) {
+          if (e.type == "period-doubling") doublings.push_back(&e);
+        }
+      }
+      for (const ResponseEvent* d : doublings) {
+        const ResponseEvent& e = *d;
         doubled.push_back(HertzPeriodDoubledBranch(sigma, zeta, e, options));
         if (!doubled.back().ok()) {
           throw NotConverged("the period-2 branch at omega = " + FormatValue(e.omega) + ": " +
@@ -447,10 +454,9 @@ class FrfCommand final : public ResponseCommandBase {
       }
       if (period_doubled_) {
         nlohmann::json branches = nlohmann::json::array();
-        size_t next = 0;
-        for (const ResponseEvent& e : r.events) {
-          if (e.type != "period-doubling") continue;
-          const FrequencyResponse& b = doubled[next++];
+        for (size_t i = 0; i < doublings.size(); ++i) {
+          const ResponseEvent& e = *doublings[i];
+          const FrequencyResponse& b = doubled[i];
           nlohmann::json points = nlohmann::json::array();
           for (const ResponsePoint& p : b.points) points.push_back(PointJson(p, b, scales));
           branches.push_back({{"born_at", e.omega}, {"period", 2}, {"points", points},

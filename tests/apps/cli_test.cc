@@ -538,6 +538,44 @@ TEST(Cli, ContactLossGivesSigmaStarTheBoundaryAndAPlot) {
   EXPECT_NEAR(by_radius[1]["forcing_star_n"].get<double>(), embedded["forcing_star_n"].get<double>(), 1e-8);
 }
 
+TEST(Cli, FrfFollowsThePeriodTwoOrbitsBornOnTheBranchFromTheOtherEnd) {
+  // sigma = 0.6 on [0.6, 2.1]: the branch from 0.6 turns back to it, and the 1:2 tongue's
+  // two period doublings lie on the branch from 2.1, which frf traces as its second. Their
+  // period-2 orbits are followed from there as from the first branch's (about 11 s).
+  const Result r = RunCli(
+      "frf --sigma 0.6 --zeta 0.01 --omega-min 0.6 --omega-max 2.1 "
+      "--method shooting --period-doubled --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("other_branch"));
+  std::vector<double> doublings;
+  for (const auto& e : j["other_branch"]["events"]) {
+    if (e["type"] == "period-doubling") doublings.push_back(e["omega"].get<double>());
+  }
+  ASSERT_EQ(doublings.size(), 2u);
+  const auto& branches = j["period_doubled_branches"];
+  ASSERT_EQ(branches.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(branches[i]["born_at"].get<double>(), doublings[i]);
+    EXPECT_GE(branches[i]["points"].size(), 10u);
+  }
+  // The same two doublings as a curve traced on [1.9, 2.1] alone locates (another start,
+  // other steps): 2.0232 and 1.9687, to the events' tolerance.
+  const Result near = RunCli(
+      "frf --sigma 0.6 --zeta 0.01 --omega-min 1.9 --omega-max 2.1 "
+      "--method shooting --json");
+  ASSERT_EQ(near.status, 0) << near.err;
+  const auto n = nlohmann::json::parse(near.out);
+  std::vector<double> alone;
+  for (const auto& e : n["events"]) {
+    if (e["type"] == "period-doubling") alone.push_back(e["omega"].get<double>());
+  }
+  ASSERT_EQ(alone.size(), 2u);
+  std::sort(alone.begin(), alone.end());
+  std::sort(doublings.begin(), doublings.end());
+  for (size_t i = 0; i < 2; ++i) EXPECT_NEAR(doublings[i], alone[i], 1e-8) << i;
+}
+
 TEST(Cli, FrfFollowsThePeriodTwoOrbitsOfThe1To2Tongue) {
   // tests/periodic/shooting_test.cc checks these branches against CVODE; here the CLI carries
   // them: one per period doubling, the subcritical one unstable, the supercritical one stable.
