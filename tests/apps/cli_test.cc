@@ -538,6 +538,15 @@ TEST(Cli, ContactLossGivesSigmaStarTheBoundaryAndAPlot) {
   EXPECT_NEAR(by_radius[1]["forcing_star_n"].get<double>(), embedded["forcing_star_n"].get<double>(), 1e-8);
 }
 
+// The omegas of a JSON events array's period doublings, in its order.
+std::vector<double> PeriodDoublings(const nlohmann::json& events) {
+  std::vector<double> omegas;
+  for (const auto& e : events) {
+    if (e["type"] == "period-doubling") omegas.push_back(e["omega"].get<double>());
+  }
+  return omegas;
+}
+
 TEST(Cli, FrfFollowsThePeriodTwoOrbitsBornOnTheBranchFromTheOtherEnd) {
   // sigma = 0.6 on [0.6, 2.1]: the branch from 0.6 turns back to it, and the 1:2 tongue's
   // two period doublings lie on the branch from 2.1, which frf traces as its second. Their
@@ -548,10 +557,7 @@ TEST(Cli, FrfFollowsThePeriodTwoOrbitsBornOnTheBranchFromTheOtherEnd) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.contains("other_branch"));
-  std::vector<double> doublings;
-  for (const auto& e : j["other_branch"]["events"]) {
-    if (e["type"] == "period-doubling") doublings.push_back(e["omega"].get<double>());
-  }
+  std::vector<double> doublings = PeriodDoublings(j["other_branch"]["events"]);
   ASSERT_EQ(doublings.size(), 2u);
   const auto& branches = j["period_doubled_branches"];
   ASSERT_EQ(branches.size(), 2u);
@@ -565,11 +571,7 @@ TEST(Cli, FrfFollowsThePeriodTwoOrbitsBornOnTheBranchFromTheOtherEnd) {
       "frf --sigma 0.6 --zeta 0.01 --omega-min 1.9 --omega-max 2.1 "
       "--method shooting --json");
   ASSERT_EQ(near.status, 0) << near.err;
-  const auto n = nlohmann::json::parse(near.out);
-  std::vector<double> alone;
-  for (const auto& e : n["events"]) {
-    if (e["type"] == "period-doubling") alone.push_back(e["omega"].get<double>());
-  }
+  std::vector<double> alone = PeriodDoublings(nlohmann::json::parse(near.out)["events"]);
   ASSERT_EQ(alone.size(), 2u);
   std::sort(alone.begin(), alone.end());
   std::sort(doublings.begin(), doublings.end());
@@ -583,10 +585,7 @@ TEST(Cli, FrfFollowsThePeriodTwoOrbitsOfThe1To2Tongue) {
                           "--method shooting --max-step 0.02 --period-doubled --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  std::vector<double> doublings;
-  for (const auto& e : j["events"]) {
-    if (e["type"] == "period-doubling") doublings.push_back(e["omega"].get<double>());
-  }
+  const std::vector<double> doublings = PeriodDoublings(j["events"]);
   ASSERT_EQ(doublings.size(), 2u);
   const auto& branches = j["period_doubled_branches"];
   ASSERT_EQ(branches.size(), 2u);
