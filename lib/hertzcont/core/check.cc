@@ -30,4 +30,8 @@ void RequireArgument(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument(what);
 }
 
+void RequireArgument(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
 }  // namespace hertzcont

@@ -15,6 +15,11 @@ bool CheckField(bool ok, std::string_view name, double value, std::string_view r
 
 /// Throws std::invalid_argument(what) unless ok.
 void RequireArgument(bool ok, const std::string& what);
+/// The same for a literal message, which then costs nothing when the check passes (as a
+/// std::string it had been built on the heap at every call). Not a string_view for both: a
+/// view of a string that the call's other argument fills (CheckField(..., &why), why) may
+/// be taken before it is filled.
+void RequireArgument(bool ok, const char* what);
 
 /// Throws std::invalid_argument("<context>: <why>") when an options struct is invalid.
 template <typename Options>
