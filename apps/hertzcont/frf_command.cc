@@ -407,17 +407,18 @@ class FrfCommand final : public ResponseCommandBase {
     }
     std::vector<const FrequencyResponse*> traced{&r};
     if (other) traced.push_back(&*other);
-    // The period doublings of both branches, each with its period-2 branch.
-    std::vector<const ResponseEvent*> doublings;
+    // The period doublings of both branches (with the branch's number, from 1), each with its
+    // period-2 branch.
+    std::vector<std::pair<const ResponseEvent*, int>> doublings;
     std::vector<FrequencyResponse> doubled;
     if (period_doubled_) {
-      for (const FrequencyResponse* branch : traced) {
-        for (const ResponseEvent& e : branch->events) {
-          if (e.type == "period-doubling") doublings.push_back(&e);
+      for (size_t b = 0; b < traced.size(); ++b) {
+        for (const ResponseEvent& e : traced[b]->events) {
+          if (e.type == "period-doubling") doublings.emplace_back(&e, static_cast<int>(b) + 1);
         }
       }
-      for (const ResponseEvent* d : doublings) {
-        const ResponseEvent& e = *d;
+      for (const auto& doubling : doublings) {
+        const ResponseEvent& e = *doubling.first;
         doubled.push_back(HertzPeriodDoubledBranch(sigma, zeta, e, options));
         if (!doubled.back().ok()) {
           throw NotConverged("the period-2 branch at omega = " + FormatValue(e.omega) + ": " +
@@ -455,11 +456,14 @@ class FrfCommand final : public ResponseCommandBase {
       if (period_doubled_) {
         nlohmann::json branches = nlohmann::json::array();
         for (size_t i = 0; i < doublings.size(); ++i) {
-          const ResponseEvent& e = *doublings[i];
+          const ResponseEvent& e = *doublings[i].first;
           const FrequencyResponse& b = doubled[i];
           nlohmann::json points = nlohmann::json::array();
           for (const ResponsePoint& p : b.points) points.push_back(PointJson(p, b, scales));
-          branches.push_back({{"born_at", e.omega}, {"period", 2}, {"points", points},
+          branches.push_back({{"born_at", e.omega},
+                              {"on_branch", doublings[i].second},
+                              {"period", 2},
+                              {"points", points},
                               {"summary", b.summary.BriefReport()}});
         }
         document["period_doubled_branches"] = branches;

@@ -563,6 +563,7 @@ TEST(Cli, FrfFollowsThePeriodTwoOrbitsBornOnTheBranchFromTheOtherEnd) {
   ASSERT_EQ(branches.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
     EXPECT_EQ(branches[i]["born_at"].get<double>(), doublings[i]);
+    EXPECT_EQ(branches[i]["on_branch"], 2);
     EXPECT_GE(branches[i]["points"].size(), 10u);
   }
   // The same two doublings as a curve traced on [1.9, 2.1] alone locates (another start,
