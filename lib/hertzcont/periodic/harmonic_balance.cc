@@ -865,8 +865,9 @@ double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* con
     double best_gap = INFINITY;
     if (affine && n_ == 1) {
       // One dof: the gap's least sample is q's least (or, for a negative gradient, largest),
-      // found by a vectorised reduction over the contiguous row (the loop below had been 1 % of
-      // the benchmark curve's instructions).
+      // found by Eigen's index reduction over the contiguous row, without the gap's lambda
+      // per sample (the loop below had been 1 % of the benchmark curve's instructions). The
+      // same sample, but where two samples' gaps tie to rounding and their q do not.
       const Eigen::Map<const Vector> q(w.q.data(), samples_);
       const double g = gap_gradient_(i, 0);
       Eigen::Index j = 0;
