@@ -503,15 +503,14 @@ TEST(FrequencyResponse, ACurveThatTurnsBackToItsStartSaysSo) {
   EXPECT_FALSE(ReturnsToItsStart(HertzFrequencyResponse(0.013, 0.005, benchmark), benchmark));
 }
 
-TEST(FrequencyResponse, TheMinimumStepKeepsTheDirectionOfTravel) {
-  // sigma = 0.4, zeta = 0.02 from omega = 1.2 down by harmonic balance: at an impacting orbit
-  // near omega = 0.7022 (eta_min = -6.35, 128 harmonics) the corrector fails at every step
-  // down to min_step, where the angle check is waived, and the tangent there came out with
-  // the other sign: each step went back over the last, between two orbits 1e-8 apart in
-  // omega, to max_points (5000 points, 50 s). The branch now keeps its direction there: it
-  // creeps on at min_step, and the stall guard ends it (shooting, exact in contact loss,
-  // passes 0.702 to the window's end: Cli.FrfTracesTheBranchFromTheOtherEndWhenItsBranch-
-  // TurnsBack's runs fall back to it).
+TEST(FrequencyResponse, TangentsKeepTheDirectionOfTravel) {
+  // sigma = 0.4, zeta = 0.02 from omega = 1.2 down by harmonic balance, into orbits that fly
+  // (eta_min = -6.35 at 0.7022, 128 harmonics), where the corrector fails at longer steps.
+  // A tangent from a held factorisation came oriented along that factorisation's own border,
+  // an earlier point's, and at the minimum step (no angle check) it came out reversed: each
+  // step went back over the last, between two orbits 1e-8 apart, to max_points (5000 points,
+  // 50 s). Oriented along the direction of travel, the branch steps on past 0.7 (only the
+  // landing on the bound fails, in the switched force's non-smooth Newton steps).
   FrequencyResponseOptions options;
   options.omega_min = 0.7;
   options.omega_max = 1.2;
@@ -522,12 +521,22 @@ TEST(FrequencyResponse, TheMinimumStepKeepsTheDirectionOfTravel) {
   options.harmonic_balance.max_harmonics = 128;
   options.refine_folds_by_shooting = true;
   const FrequencyResponse r = HertzFrequencyResponse(0.4, 0.02, options);
-  EXPECT_EQ(r.summary.termination, ContinuationTermination::kStalled) << r.BriefReport();
+  EXPECT_EQ(r.summary.termination, ContinuationTermination::kReachedBoundary) << r.BriefReport();
+  EXPECT_LT(r.summary.rejected_steps, 10) << r.BriefReport();
   ASSERT_GT(r.points.size(), 20u);
-  EXPECT_LT(r.points.size(), 400u);
-  // Down in omega at every one of the last twenty steps: no going back.
-  for (size_t i = r.points.size() - 20; i < r.points.size(); ++i) {
-    EXPECT_LE(r.points[i].omega, r.points[i - 1].omega) << i;
+  EXPECT_LT(r.points.size(), 100u);
+  // Within the last step (0.005 here) of the bound.
+  EXPECT_LT(r.points.back().omega, 0.705);
+  // The branch has no fold: shooting, exact in contact loss, traces it from 1.2 to 0.7 with
+  // none. Every step goes down in omega.
+  options.method = PeriodicMethod::kShooting;
+  const FrequencyResponse exact = HertzFrequencyResponse(0.4, 0.02, options);
+  ASSERT_TRUE(exact.ok()) << exact.BriefReport();
+  EXPECT_EQ(exact.points.back().omega, 0.7);
+  EXPECT_TRUE(exact.folds.empty());
+  EXPECT_TRUE(r.folds.empty());
+  for (size_t i = 1; i < r.points.size(); ++i) {
+    EXPECT_LT(r.points[i].omega, r.points[i - 1].omega) << i;
   }
 }
 

@@ -534,9 +534,9 @@ bool RefinedNullVector(const ContinuationProblem& problem, Workspace& ws, const 
 // determinant, whose sign changes only at a branch point between the two; a branch point's
 // location, which reads its magnitude, asks for a factorisation at y (determinant_at_y), and
 // an exact one. A decoupled factorisation's null vector is always refined.
-bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
-                            const Vector& border, Vector* t, double tolerance,
-                            bool determinant_at_y = false) {
+bool UnorientedTangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws,
+                                      const Vector& y, const Vector& border, Vector* t,
+                                      double tolerance, bool determinant_at_y) {
   // From 30 unknowns the refinement (5-8 steps from the last point's factorisation) is cheaper
   // than the factorisation it saves; at 14 it costs more, unless the drift is short (a step
   // or two). Measured interleaved (docs/performance.md): the paper's rig curve with contact
@@ -570,6 +570,22 @@ bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, c
   if (!Factorise(problem, ws, y, border, evaluated, /*exact=*/determinant_at_y)) return false;
   if (!ws.lu.approximate()) return NullVectorOfFactorisation(ws, t);
   return RefinedNullVector(problem, ws, y, tolerance, t, &evaluated, /*jacobian_at_y=*/true);
+}
+
+// The same, oriented along `border` (the direction of travel). A held factorisation's null
+// vector comes oriented along that factorisation's own border, which may be an earlier
+// point's: where the branch turned by more than a right angle since (at the minimum step,
+// where the angle check is waived), it came out reversed, and each step went back over the
+// last one (harmonic balance's branch of sigma = 0.4, zeta = 0.02 from omega = 1.2, deep in
+// contact loss near 0.702, shuttled between two orbits 1e-8 apart until max_points, 50 s).
+bool TangentAfterCorrection(const ContinuationProblem& problem, Workspace& ws, const Vector& y,
+                            const Vector& border, Vector* t, double tolerance,
+                            bool determinant_at_y = false) {
+  if (!UnorientedTangentAfterCorrection(problem, ws, y, border, t, tolerance, determinant_at_y)) {
+    return false;
+  }
+  if (t->dot(border) < 0.0) *t = -*t;
+  return true;
 }
 
 // Tangent accuracies: at the branch's points, for the predictor, the step control and the
@@ -1308,20 +1324,12 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
       bool accepted = corrected && (refining ? ws.factored && NullVectorOfFactorisation(ws, &t_new)
                                              : TangentAfterCorrection(problem, ws, y_new, t, &t_new,
                                                                       kPointTangentTolerance));
+      if (accepted && refining && t_new.dot(t) < 0.0) t_new = -t_new;  // as TangentAfter...
       orientation_new = accepted ? Orientation(ws, t_new) : 0;
       angle = accepted && !refining ? AngleBetween(t, t_new) : 0.0;
-      if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
       // At the minimum step the angle check is waived, to pass a point where the corrector
-      // fails at every longer step; a tangent turned by more than a right angle there is the
-      // null vector's other sign, not the branch's turn (a fold turns it smoothly): the
-      // direction of travel is kept. Taken as it was, each step went back over the last one:
-      // harmonic balance's branch of sigma = 0.4, zeta = 0.02 from omega = 1.2, deep in
-      // contact loss near 0.702, shuttled between two orbits 1e-8 apart until max_points (50 s).
-      if (accepted && !refining && t_new.dot(t) < 0.0) {
-        t_new = -t_new;
-        orientation_new = -orientation_new;
-        angle = AngleBetween(t, t_new);
-      }
+      // fails at every longer step (the tangent keeps the direction of travel there).
+      if (accepted && angle > options.max_tangent_angle && h > options.min_step) accepted = false;
       // A resolved step moves the corrector about curvature h^2 / 2 off the predictor; a jump
       // to another part of the curve (whose tangent may look alike) moves it much further.
       if (accepted && (y_new - predictor).norm() > options.max_corrector_distance * h &&
