@@ -19,6 +19,8 @@ add_library(hertzcont
   hertzcont/fourier/real_fft.cc
   hertzcont/periodic/harmonic_balance.cc
   hertzcont/periodic/frequency_response.cc
+  hertzcont/periodic/traced_response.cc
+  hertzcont/periodic/jumps.cc
   hertzcont/periodic/shooting.cc
   hertzcont/periodic/multiple_shooting.cc
   hertzcont/periodic/two_parameter.cc

@@ -30,6 +30,8 @@ hertzcont_test(taylor_flow_test ode/taylor_flow_test.cc)
 hertzcont_test(continue_test continuation/continue_test.cc)
 hertzcont_test(harmonic_balance_test periodic/harmonic_balance_test.cc)
 hertzcont_test(frequency_response_test periodic/frequency_response_test.cc)
+hertzcont_test(traced_response_test periodic/traced_response_test.cc)
+hertzcont_test(jumps_test periodic/jumps_test.cc)
 hertzcont_test(no_allocation_test periodic/no_allocation_test.cc)
 hertzcont_test(benchmark_folds_test integration/benchmark_folds_test.cc LABELS integration)
 target_compile_definitions(benchmark_folds_test PRIVATE

@@ -112,11 +112,7 @@ nlohmann::json RigJson(const PhysicalRig& rig, const RigScales& s) {
 
 void PrintJson(const nlohmann::json& document) { std::cout << document.dump(2) << "\n"; }
 
-std::string Num(double value, int digits) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-  return buffer;
-}
+std::string Num(double value, int digits) { return FormatDigits(value, digits); }
 
 void PrintTable(const std::vector<std::vector<std::string>>& rows) {
   std::vector<size_t> width;

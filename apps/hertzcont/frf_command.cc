@@ -12,6 +12,8 @@
 #include "hertzcont/io/frequency_response_io.h"
 #include "hertzcont/periodic/contact_loss.h"
 #include "hertzcont/periodic/frequency_response.h"
+#include "hertzcont/periodic/jumps.h"
+#include "hertzcont/periodic/traced_response.h"
 
 namespace hertzcont::app {
 namespace {
@@ -224,86 +226,12 @@ class ResponseCommandBase : public Command {
     for (const std::string& w : warnings) std::cout << "warning: " << w << "\n";
   }
 
-  // Harmonic balance stalls where the orbit bounces far (its switched force converges only
-  // algebraically in H, and its Newton steps stall): unless --method was given, the run is
-  // repeated by shooting, the method of record there, and *note says so. The results, and
-  // method_, are then shooting's.
-  FrequencyResponse Trace(double sigma, double zeta, FrequencyResponseOptions* options,
-                          ContinuationObserver* progress, std::string* note) {
-    return Trace(sigma, zeta, options, progress, note, &method_);
+  // Unless --method was given, harmonic balance's stalls in contact loss fall back to
+  // shooting (TraceFrequencyResponse).
+  bool FallBack() const { return method_option_->count() == 0; }
+  static std::string MethodName(PeriodicMethod method) {
+    return method == PeriodicMethod::kShooting ? "shooting" : "hb";
   }
-  // The same with the method ("hb" or "shooting") in and out of *method.
-  FrequencyResponse Trace(double sigma, double zeta, FrequencyResponseOptions* options,
-                          ContinuationObserver* progress, std::string* note, std::string* method) {
-    FrequencyResponse r = HertzFrequencyResponse(sigma, zeta, *options, progress);
-    // A start that even the forcing's ramp does not reach lies in contact loss, as a rule.
-    const bool no_start = r.summary.termination == ContinuationTermination::kInitialPointFailed;
-    if (r.ok() || *method != "hb" || method_option_->count() > 0 ||
-        (!no_start && (r.points.empty() || !r.points.back().contact_loss))) {
-      NoteHowTraced(r, *options, note);
-      return r;
-    }
-    const double start = options->from_above ? options->omega_max : options->omega_min;
-    *note = no_start ? "harmonic balance found no orbit at omega = " + Num(start, 6) +
-                           ", from the linear response nor by raising the forcing: traced by "
-                           "shooting instead"
-                     : "harmonic balance stalled at omega = " + Num(r.points.back().omega, 6) +
-                           ", where the orbit loses contact (eta_min = " +
-                           Num(r.points.back().orbit.eta_min, 6) + "): traced by shooting instead";
-    *method = "shooting";
-    options->method = PeriodicMethod::kShooting;
-    options->refine_folds_by_shooting = false;
-    r = HertzFrequencyResponse(sigma, zeta, *options, progress);
-    NoteHowTraced(r, *options, note);
-    return r;
-  }
-
-  // A curve whose start was reached by raising the forcing (FrequencyResponse::
-  // started_by_forcing_ramp) says which orbit it starts from, and a shooting curve retried at
-  // a finer integrator tolerance (shooting_relative_tolerance) says so: it took longer, and
-  // its noise floor is lower.
-  static void NoteHowTraced(const FrequencyResponse& r, const FrequencyResponseOptions& options,
-                            std::string* note) {
-    const auto add = [&](const std::string& text) {
-      *note = note->empty() ? text : *note + "; " + text;
-    };
-    if (r.started_by_forcing_ramp && !r.points.empty()) {
-      add(note->empty()
-              ? "Newton from the linear response did not converge at omega = " +
-                    Num(r.points.front().omega, 6) +
-                    ": the curve starts from the orbit reached there by raising the "
-                    "forcing from zero"
-              : "it starts from the orbit reached there by raising the forcing from zero");
-    }
-    if (r.shooting_relative_tolerance < options.shooting.integrator.relative_tolerance) {
-      add("shooting retried at integrator rtol = " + Num(r.shooting_relative_tolerance, 3) +
-          " after its corrector failed at the noise of rtol = " +
-          Num(options.shooting.integrator.relative_tolerance, 3));
-    }
-  }
-
-  // Passes points on to `next` and stops the run once omega has fallen `run` below the
-  // highest omega reached (a branch that turned down for good, not a small loop).
-  class RunDownStop final : public ContinuationObserver {
-   public:
-    RunDownStop(ContinuationObserver* next, double run) : next_(next), run_(run) {}
-    bool OnPoint(const BranchPoint& p, int index) override {
-      if (next_ != nullptr && !next_->OnPoint(p, index)) return false;
-      top_ = std::max(top_, p.lambda);
-      ran_down_ = p.lambda < top_ - run_;
-      return !ran_down_;
-    }
-    bool ran_down() const { return ran_down_; }
-    std::string StopReason() const override {
-      return ran_down_ ? "omega ran " + Num(run_, 3) + " below the highest reached" : "";
-    }
-
-   private:
-    ContinuationObserver* next_;
-    double run_;
-    double top_{-INFINITY};
-    bool ran_down_{false};
-  };
 
   // Progress on a terminal: the frequency reached and the points so far.
   class Progress final : public ContinuationObserver {
@@ -387,23 +315,24 @@ class FrfCommand final : public ResponseCommandBase {
     options.continuation.max_step = max_step_;
     options.continuation.initial_step = std::min(options.continuation.initial_step, max_step_);
     Progress progress(StderrIsTerminal() && !json_);
-    const FrequencyResponse r = Trace(sigma, zeta, &options, &progress, &note_);
-    if (!r.ok()) throw RunFailed(r, method_ == "shooting", note_);
     // Far past the cusp the branch can turn back to its start (sigma = 0.3: up from 0.6 to a
     // fold at 0.836 and back to 0.6): the rest of the window lies on the branch from its
-    // other end, traced here too (by shooting if harmonic balance stalls on it, as for the
-    // first).
+    // other end, traced too (TraceResponseWindow).
+    ResponseWindow window = TraceResponseWindow(sigma, zeta, options, FallBack(), &progress);
+    const FrequencyResponse& r = window.branch.response;
+    method_ = MethodName(window.branch.method);
+    note_ = window.branch.note;
+    if (!r.ok()) throw RunFailed(r, method_ == "shooting", note_);
+    options = window.branch.options;  // shooting's after the fallback
     std::optional<FrequencyResponse> other;
     std::string other_method = method_, other_note;
-    if (ReturnsToItsStart(r, options)) {
-      FrequencyResponseOptions reverse = options;
-      reverse.from_above = !options.from_above;
-      other = Trace(sigma, zeta, &reverse, &progress, &other_note, &other_method);
-      if (!other->ok() || other->points.empty()) {
-        unfollowed_turn_ = &r;
-        other_branch_failure_ = other->summary.BriefReport();
-        other.reset();
-      }
+    if (window.other) {
+      other = std::move(window.other->response);
+      other_method = MethodName(window.other->method);
+      other_note = window.other->note;
+    } else if (window.turned_back()) {
+      unfollowed_turn_ = &r;
+      other_branch_failure_ = window.other_failure;
     }
     std::vector<const FrequencyResponse*> traced{&r};
     if (other) traced.push_back(&*other);
@@ -653,78 +582,17 @@ class JumpsCommand final : public ResponseCommandBase {
     PhysicalRig rig;
     RigScales scales;
     Resolve(&sigma, &zeta, &rig, &scales);
-    // Start well above the resonance, where the steady state is unique, and come down to the
-    // second fold: the primary resonance's two folds are met first wherever it leans, even
-    // far to the left when the contact bounces (from below, superharmonic resonances near
-    // omega = 1/2 would add folds of their own). The contact softens, so nothing folds above
-    // omega = 1: the start is where the linear amplitude sigma / (omega^2 - 1) is 1/2, a third
-    // of the way to contact loss, within [1.05, 1.5] (below the 1:2 region near omega = 2).
-    // At sigma = 0.013 that is 1.05: 20 points instead of 36 from 1.5 (the steps' cap is
-    // 5 zeta). (On the paper's rig, whose path loses contact, the cost varies by 2-3x with
-    // the start however it is chosen: 0.34 s from 1.05, 0.38 s from 1.2, 0.9 s from 1.5.)
-    const double omega_top = std::clamp(std::sqrt(1.0 + 2.0 * sigma), 1.05, 1.5);
-    FrequencyResponseOptions options = Options(0.2, omega_top);
-    options.stability = false;
-    options.stop_after_two_folds = true;
-    options.from_above = true;
-    options.harmonic_balance.fft_plans = std::make_shared<FftPlans>();  // a second run reuses them
-    // Only the events are reported: the path to them runs at 100 x --tolerance, with fewer
-    // harmonics, and each event is refined to --tolerance where it is found (at sigma = 0.013
-    // the same folds to the last digit, 6.6 % fewer instructions in the process; on the
-    // paper's rig, whose path loses contact, 15 %).
-    options.harmonic_balance.path_truncation_tolerance =
-        std::max(tolerance_, std::min(1e-3, 100.0 * tolerance_));
+    // From above the resonance down to its second fold (HertzJumps).
+    JumpsOptions options;
+    options.response = Options(options.omega_min, 1.5);  // the flags; its window is HertzJumps'
+    options.fall_back_to_shooting = FallBack();
     Progress progress(StderrIsTerminal() && !json_);
-    std::string fallback;
-    FrequencyResponse r = Trace(sigma, zeta, &options, &progress, &fallback);
-    if (!r.ok()) throw RunFailed(r, method_ == "shooting", fallback);
-    // Far above the contact-loss threshold the bouncing resonance may lean past omega_min
-    // without folding back (the period-1 bounce persists at low frequency, its flight growing
-    // like T^2). Its jump down then lies below the window; the jump up is the fold of the
-    // small-amplitude branch, found from below: the fold after which that branch runs down in
-    // omega for good (it then stops once it has run kRunDown below the highest omega
-    // reached). Superharmonic resonances put loops of folds of their own on that branch, at
-    // omega0 / k for k >= 2, below omega = 1/2 since the contact only softens (at sigma = 0.2,
-    // zeta = 0.005: 0.49395 and 0.49415, before the resonance's 0.87954; at zeta = 0.001 the
-    // loop leans further down than any fixed run). So the branch is traced from above them,
-    // from omega = 0.55, and from omega_min only when it does not fold back from there.
-    std::string note;
-    if (r.folds.size() < 2 && !r.points.empty() && r.points.back().contact_loss &&
-        r.summary.termination == ContinuationTermination::kReachedBoundary) {
-      constexpr double kRunDown = 0.02, kAboveSuperharmonics = 0.55;
-      note = "the resonant branch still bounces at omega = " + Num(r.points.back().omega, 6) +
-             " (eta_min = " + Num(r.points.back().orbit.eta_min, 6) + ") on leaving [" +
-             Num(options.omega_min, 3) + ", " + Num(options.omega_max, 3) +
-             "]: its jump down lies below omega_min";
-      r.folds.clear();
-      std::vector<double> starts{std::max(options.omega_min, kAboveSuperharmonics)};
-      if (starts.front() != options.omega_min) starts.push_back(options.omega_min);
-      for (const double start : starts) {
-        FrequencyResponseOptions below = options;
-        below.omega_min = start;
-        below.from_above = false;
-        below.stop_after_two_folds = false;
-        RunDownStop stop(&progress, kRunDown);
-        const FrequencyResponse low = HertzFrequencyResponse(sigma, zeta, below, &stop);
-        if (!low.ok()) throw RunFailed(low, method_ == "shooting", fallback);
-        const auto top = std::max_element(
-            low.folds.begin(), low.folds.end(),
-            [](const ResponseEvent& a, const ResponseEvent& b) { return a.omega < b.omega; });
-        if (stop.ran_down() && top != low.folds.end()) {
-          r.folds.push_back(*top);
-          r.folds.back().jump = "up";
-          if (start < kAboveSuperharmonics) {
-            note += "; the small-amplitude branch folds back only below omega = " +
-                    Num(kAboveSuperharmonics, 2) + ", where superharmonic resonances lie";
-          }
-          break;
-        }
-        if (start == options.omega_min) {
-          note += "; the small-amplitude branch does not fold back within the window";
-        }
-      }
-    }
-    if (!fallback.empty()) note = note.empty() ? fallback : fallback + "; " + note;
+    Jumps jumps = HertzJumps(sigma, zeta, options, &progress);
+    method_ = MethodName(jumps.method);
+    if (!jumps.ok()) throw RunFailed(jumps.response, method_ == "shooting", jumps.note);
+    const FrequencyResponse& r = jumps.response;
+    const std::string& note = jumps.note;
+    const FrequencyResponseOptions& path = jumps.options;
     if (json_) {
       nlohmann::json folds = nlohmann::json::array();
       for (const auto& f : r.folds) folds.push_back(EventJson(f, scales));
@@ -733,8 +601,8 @@ class JumpsCommand final : public ResponseCommandBase {
       PrintJson({{"sigma", sigma},
                  {"zeta", zeta},
                  {"method", method_},
-                 {"omega_min", options.omega_min},
-                 {"omega_max", options.omega_max},
+                 {"omega_min", path.omega_min},
+                 {"omega_max", path.omega_max},
                  {"folds", folds},
                  {"grazing", grazing},
                  {"summary", r.summary.BriefReport()},

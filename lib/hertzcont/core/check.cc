@@ -18,6 +18,12 @@ std::string FormatValue(double value) {
   return buffer;
 }
 
+std::string FormatDigits(double value, int digits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
+  return buffer;
+}
+
 bool CheckField(bool ok, std::string_view name, double value, std::string_view rule,
                 std::string* why) {
   if (!ok && why != nullptr) {

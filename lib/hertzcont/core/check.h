@@ -8,6 +8,8 @@ namespace hertzcont {
 
 /// Formats a double with enough digits to round-trip (so error messages name the exact value).
 std::string FormatValue(double value);
+/// Formats a double to `digits` significant digits (%g), for the numbers in notes and reports.
+std::string FormatDigits(double value, int digits);
 
 /// Appends "name = value must rule" to *why (if non-null) and returns false when !ok.
 bool CheckField(bool ok, std::string_view name, double value, std::string_view rule,

@@ -1,0 +1,78 @@
+#include "hertzcont/periodic/traced_response.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+
+namespace hertzcont {
+namespace {
+
+TEST(TraceFrequencyResponse, FallsBackToShootingWhereHarmonicBalanceStallsInContactLoss) {
+  // sigma = 0.2, zeta = 0.02 from 0.6: harmonic balance stalls on the bouncing branch;
+  // shooting, exact across contact loss, traces it past there.
+  FrequencyResponseOptions options;
+  options.omega_min = 0.6;
+  options.omega_max = 2.5;
+  options.stability = false;
+  options.refine_folds_by_shooting = true;
+  const TracedResponse stalled = TraceFrequencyResponse(0.2, 0.02, options, /*fall_back=*/false);
+  EXPECT_FALSE(stalled.response.ok());
+  EXPECT_EQ(stalled.method, PeriodicMethod::kHarmonicBalance);
+  ASSERT_FALSE(stalled.response.points.empty());
+  EXPECT_TRUE(stalled.response.points.back().contact_loss);
+  const TracedResponse traced = TraceFrequencyResponse(0.2, 0.02, options);
+  ASSERT_TRUE(traced.response.ok()) << traced.response.BriefReport();
+  EXPECT_EQ(traced.method, PeriodicMethod::kShooting);
+  EXPECT_EQ(traced.options.method, PeriodicMethod::kShooting);
+  EXPECT_FALSE(traced.options.refine_folds_by_shooting);
+  EXPECT_EQ(traced.note.rfind("harmonic balance stalled at omega = ", 0), 0u) << traced.note;
+  EXPECT_NE(traced.note.find("traced by shooting instead"), std::string::npos) << traced.note;
+  // Where harmonic balance stalled, shooting passed.
+  double highest = 0.0;
+  for (const ResponsePoint& p : traced.response.points) highest = std::max(highest, p.omega);
+  EXPECT_GT(highest, stalled.response.points.back().omega);
+  // Asked for shooting, there is nothing to fall back from.
+  options.method = PeriodicMethod::kShooting;
+  const TracedResponse asked = TraceFrequencyResponse(0.2, 0.02, options);
+  EXPECT_EQ(asked.method, PeriodicMethod::kShooting);
+  EXPECT_TRUE(asked.note.empty()) << asked.note;
+  EXPECT_EQ(asked.response.points.size(), traced.response.points.size());
+}
+
+TEST(TraceResponseWindow, TracesTheBranchFromTheOtherEndWhereTheFirstTurnsBack) {
+  // sigma = 0.3 on [0.6, 2.5]: up from 0.6 to a fold at 0.836 and back to 0.6; the rest of
+  // the window lies on the branch from 2.5, which runs down through all of it.
+  FrequencyResponseOptions options;
+  options.omega_min = 0.6;
+  options.omega_max = 2.5;
+  options.stability = false;
+  const ResponseWindow window = TraceResponseWindow(0.3, 0.0086, options);
+  ASSERT_TRUE(window.branch.response.ok()) << window.branch.response.BriefReport();
+  EXPECT_TRUE(window.turned_back());
+  ASSERT_TRUE(window.other.has_value()) << window.other_failure;
+  EXPECT_TRUE(window.other_failure.empty());
+  const FrequencyResponse& first = window.branch.response;
+  EXPECT_EQ(first.points.front().omega, 0.6);
+  EXPECT_EQ(first.points.back().omega, 0.6);
+  ASSERT_EQ(first.folds.size(), 1u);
+  EXPECT_NEAR(first.folds[0].omega, 0.836, 1e-3);
+  const FrequencyResponse& other = window.other->response;
+  EXPECT_TRUE(window.other->options.from_above);
+  EXPECT_EQ(other.points.front().omega, 2.5);
+  EXPECT_EQ(other.points.back().omega, 0.6);
+  // The same branch as traced on its own from above.
+  FrequencyResponseOptions above = options;
+  above.from_above = true;
+  const FrequencyResponse alone = HertzFrequencyResponse(0.3, 0.0086, above);
+  ASSERT_EQ(alone.points.size(), other.points.size());
+  EXPECT_EQ(alone.points.back().orbit.eta_min, other.points.back().orbit.eta_min);
+  // A curve that runs through its window has no other branch.
+  const ResponseWindow benchmark = TraceResponseWindow(0.013, 0.005, FrequencyResponseOptions{});
+  ASSERT_TRUE(benchmark.branch.response.ok());
+  EXPECT_FALSE(benchmark.turned_back());
+  EXPECT_FALSE(benchmark.other.has_value());
+}
+
+}  // namespace
+}  // namespace hertzcont
