@@ -439,6 +439,30 @@ class FrfCommand final : public ResponseCommandBase {
     return document;
   }
 
+  // Warnings (over the points and folds) and, for a branch that left the window within a
+  // step of its last point but whose corrector did not converge on the bound itself, that it
+  // ends short of it (harmonic balance's Newton steps can cycle on the switched force deep in
+  // contact loss: sigma = 0.4, zeta = 0.02 from 1.2 ends at 0.7022 of [0.7, 1.2]).
+  std::vector<std::string> BranchWarnings(const FrequencyResponse& r,
+                                          const std::string& method) const {
+    std::vector<std::string> warnings = Warnings(r, /*events_only=*/false, method);
+    if (r.summary.termination != ContinuationTermination::kReachedBoundary || r.points.empty()) {
+      return warnings;
+    }
+    const ResponsePoint& last = r.points.back();
+    if (last.omega == omega_min_ || last.omega == omega_max_) return warnings;
+    const bool below = std::abs(last.omega - omega_min_) <= std::abs(last.omega - omega_max_);
+    warnings.push_back("the curve ends at omega = " + Num(last.omega, 6) +
+                       ", within a step of --omega-" + (below ? "min" : "max") + " = " +
+                       Num(below ? omega_min_ : omega_max_) +
+                       " but short of it: the corrector did not converge on the bound" +
+                       (method == "hb" && last.contact_loss
+                            ? " (harmonic balance in contact loss; --method shooting is exact "
+                              "there)"
+                            : ""));
+    return warnings;
+  }
+
   // A branch's points, events, summary and warnings.
   nlohmann::json BranchJson(const FrequencyResponse& r, const RigScales& scales,
                             const std::string& method) const {
@@ -462,7 +486,7 @@ class FrfCommand final : public ResponseCommandBase {
               {"adaptations", r.summary.adaptations},
               {"seconds", r.summary.seconds},
               {"report", r.summary.BriefReport()}}},
-            {"warnings", Warnings(r, /*events_only=*/false, method)}};
+            {"warnings", BranchWarnings(r, method)}};
   }
 
   void PrintText(const FrequencyResponse& r, const RigScales& scales) const {
@@ -489,7 +513,7 @@ class FrfCommand final : public ResponseCommandBase {
     PrintTable(rows);
     PrintEvents(r, scales);
     std::cout << r.summary.BriefReport() << "\n";
-    PrintWarnings(Warnings(r, /*events_only=*/false, method));
+    PrintWarnings(BranchWarnings(r, method));
   }
 
   static nlohmann::json PointJson(const ResponsePoint& p, const FrequencyResponse& r,

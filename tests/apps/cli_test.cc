@@ -429,6 +429,34 @@ TEST(Cli, FrfWithoutAHarmonicBalanceStartTracesByShooting) {
   EXPECT_NE(hb.err.find("raising the forcing"), std::string::npos) << hb.err;
 }
 
+TEST(Cli, FrfWarnsWhenItsCurveEndsShortOfItsBound) {
+  // sigma = 0.4, zeta = 0.02 from 1.2 down by harmonic balance: the last step leaves the
+  // window past 0.7, but Newton's steps cycle on the bound itself (the switched force deep in
+  // contact loss, 128 harmonics): the curve ends at 0.7022, and says so.
+  const Result r = RunCli(
+      "frf --sigma 0.4 --zeta 0.02 --omega-min 0.7 --omega-max 1.2 --from-above --no-stability "
+      "--json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const double end = j["points"].back()["omega"].get<double>();
+  EXPECT_GT(end, 0.7);
+  EXPECT_LT(end, 0.705);
+  bool said = false;
+  for (const auto& w : j["warnings"]) {
+    const std::string text = w.get<std::string>();
+    said = said || (text.find("the curve ends at omega = 0.70") == 0 &&
+                    text.find("short of it") != std::string::npos &&
+                    text.find("--method shooting is exact there") != std::string::npos);
+  }
+  EXPECT_TRUE(said) << j["warnings"];
+  // A curve that lands on its bound says nothing of the kind.
+  const Result landed = RunCli("frf --sigma 0.013 --zeta 0.005 --no-stability --json");
+  ASSERT_EQ(landed.status, 0) << landed.err;
+  for (const auto& w : nlohmann::json::parse(landed.out)["warnings"]) {
+    EXPECT_EQ(w.get<std::string>().find("the curve ends at"), std::string::npos) << w;
+  }
+}
+
 TEST(Cli, FrfTracesTheBranchFromTheOtherEndWhenItsBranchTurnsBack) {
   // sigma = 0.3 at the rig's zeta: the branch from omega = 0.6 impacts, folds at 0.836 and
   // returns to 0.6. The rest of [0.6, 2.5] lies on the branch from 2.5 down, which frf traces
