@@ -452,7 +452,8 @@ TEST(Cli, FrfWarnsWhenItsCurveEndsShortOfItsBound) {
   // A curve that lands on its bound says nothing of the kind.
   const Result landed = RunCli("frf --sigma 0.013 --zeta 0.005 --no-stability --json");
   ASSERT_EQ(landed.status, 0) << landed.err;
-  for (const auto& w : nlohmann::json::parse(landed.out)["warnings"]) {
+  const nlohmann::json quiet = nlohmann::json::parse(landed.out);  // alive through the loop
+  for (const auto& w : quiet["warnings"]) {
     EXPECT_EQ(w.get<std::string>().find("the curve ends at"), std::string::npos) << w;
   }
 }
