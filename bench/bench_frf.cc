@@ -18,6 +18,7 @@
 #include "hertzcont/fourier/real_fft.h"
 #include "hertzcont/model/hertz_contact.h"
 #include "hertzcont/periodic/frequency_response.h"
+#include "hertzcont/periodic/jumps.h"
 #include "hertzcont/sweep/stepped_sine_sweep.h"
 
 extern char** environ;
@@ -138,6 +139,22 @@ BENCHMARK(BM_RigCurveByHarmonicBalance)
     ->Arg(8)
     ->Arg(12)
     ->Unit(benchmark::kMillisecond);
+
+// The `jumps` search in process (HertzJumps, as the CLI runs it: refined folds, path at 100 x
+// the tolerance): BM_JumpsProcess less this is the process's start-up and output.
+void BM_JumpsInProcess(benchmark::State& state) {
+  JumpsOptions options;
+  options.response.refine_folds_by_shooting = true;  // as `jumps` sets it
+  const Jumps check = HertzJumps(kSigma, kZeta, options);
+  if (!check.ok()) state.SkipWithError("the jumps search failed");
+  RequireAccurateFolds(check.response, 1e-9, state);
+  for (auto _ : state) {
+    Jumps jumps = HertzJumps(kSigma, kZeta, options);
+    benchmark::DoNotOptimize(jumps.response.folds.data());
+  }
+  state.counters["evaluations"] = check.response.summary.evaluations;
+}
+BENCHMARK(BM_JumpsInProcess)->Unit(benchmark::kMillisecond);
 
 // Runs a program to its end with its standard output to /dev/null; false when it failed.
 bool RunProgram(const char* path, char** argv) {
