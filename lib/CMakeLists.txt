@@ -1,6 +1,7 @@
 add_library(hertzcont
   hertzcont/core/check.cc
   hertzcont/core/small_lu.cc
+  hertzcont/core/bordered_lu.cc
   hertzcont/model/oscillator.cc
   hertzcont/model/hertz_contact.cc
   hertzcont/model/duffing_oscillator.cc

@@ -17,6 +17,7 @@ endfunction()
 
 hertzcont_test(check_test core/check_test.cc)
 hertzcont_test(small_lu_test core/small_lu_test.cc)
+hertzcont_test(bordered_lu_test core/bordered_lu_test.cc)
 hertzcont_test(hertz_contact_test model/hertz_contact_test.cc)
 hertzcont_test(physical_rig_test model/physical_rig_test.cc)
 hertzcont_test(exact_backbone_test analytic/exact_backbone_test.cc)

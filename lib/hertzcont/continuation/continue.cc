@@ -1,16 +1,13 @@
 #include "hertzcont/continuation/continue.h"
 
-#include <Eigen/LU>
-#include <Eigen/SparseCore>
-#include <Eigen/SparseLU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <stdexcept>
 
+#include "hertzcont/core/bordered_lu.h"
 #include "hertzcont/core/check.h"
-#include "hertzcont/core/small_lu.h"
 
 namespace hertzcont {
 namespace {
@@ -30,194 +27,13 @@ const char* TerminationName(ContinuationTermination t) {
   return "?";
 }
 
-// y += sign A x (A column-major, sign +1 or -1: exact), column by column in whole AVX2
-// vectors where the machine has them: Eigen's product is built for SSE2 here (the library is
-// not compiled for one machine). Through it the tangent refinement's products had been 3 % of
-// the benchmark curve's instructions, and the decoupled solves' coupling products 3 % of its
-// time.
-__attribute__((target_clones("avx2", "default"))) void AddProduct(const Matrix& a, const double* x,
-                                                                  double sign,
-                                                                  double* __restrict y) {
-  const Eigen::Index rows = a.rows();
-  for (Eigen::Index j = 0; j < a.cols(); ++j) {
-    const double* __restrict column = a.data() + j * rows;
-    const double xj = sign * x[j];
-    for (Eigen::Index i = 0; i < rows; ++i) y[i] += xj * column[i];
-  }
-}
-
-// The bordered matrix's factorisation: dense partial-pivot LU (our unblocked one up to
-// kSmallLuMax unknowns, where it is 1.5-2x faster than Eigen's blocked one; Eigen's above), or
-// sparse LU (COLAMD ordering) for large systems that are mostly zeros (e.g. harmonic balance of
-// a chain, whose dofs couple only to their neighbours). All give solves and the determinant's
-// sign and log-magnitude.
-struct BorderedSolver {
-  static constexpr int kSmallLuMax = 64;
-  int sparse_above = 0;
-  double sparse_density = 0.0;
-  bool use_sparse = false, use_small = false;
-  SmallLu small;
-  Eigen::PartialPivLU<Matrix> dense;
-  Eigen::SparseMatrix<double> matrix;
-  // mutable: Eigen 3.4's SparseLU determinant queries are not const.
-  mutable Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> sparse;
-
-  // Decoupled (ContinuationProblem::coupled_unknowns): the unknowns from `core` on are taken
-  // in 2 x 2 blocks, their rows reduced to their own block and the lambda column; the blocks
-  // are eliminated and `small` holds the factors of the reduced bordered system of the first
-  // `core` unknowns and lambda. -1: not decoupled.
-  int core = -1;
-  Matrix coupling;          // a's rows of the core, columns of the blocks
-  Vector border_tail;       // the border's entries of the blocks
-  Vector eliminated;        // D^-1 times the lambda column's entries of the blocks (D: the blocks)
-  Vector block_inverses;    // each block's inverse, row-major, four entries per block
-  int blocks_sign = 1;      // of det D (its log-magnitude only when asked: branch points)
-  Vector reduced_column, reduced_row;
-  mutable Vector tail, reduced_rhs, reduced_x;  // solve()'s scratch
-
-  bool approximate() const { return core >= 0; }
-
-  bool compute(const Matrix& m) {
-    core = -1;
-    use_sparse = sparse_above > 0 && m.rows() > sparse_above &&
-                 static_cast<double>((m.array() != 0.0).count()) <
-                     sparse_density * static_cast<double>(m.size());
-    use_small = !use_sparse && m.rows() <= kSmallLuMax;
-    if (use_small) return small.compute(m);
-    if (!use_sparse) {
-      dense.compute(m);
-      return true;
-    }
-    matrix = m.sparseView();
-    sparse.compute(matrix);
-    return sparse.info() == Eigen::Success;
-  }
-  // [a column; row^T]: straight into the small LU's buffer where that path serves (and the
-  // sparse test does not apply), else assembled in *bordered first (sized here: the small
-  // path never needs it).
-  bool ComputeBordered(const Matrix& a, const Vector& column, const Vector& row, Matrix* bordered,
-                       int coupled) {
-    const int size = static_cast<int>(a.rows()) + 1;
-    const bool sparse_asked = sparse_above > 0 && size > sparse_above;
-    // A singular block or reduced system (not met so far) falls back to the whole matrix.
-    if (coupled >= 0 && coupled + 1 < size && coupled + 1 <= kSmallLuMax && !sparse_asked &&
-        (size - 1 - coupled) % 2 == 0 && ComputeDecoupled(a, column, row, coupled)) {
-      return true;
-    }
-    core = -1;
-    if (size <= kSmallLuMax && !sparse_asked) {
-      use_sparse = false;
-      use_small = true;
-      return small.ComputeBordered(a, column, row);
-    }
-    const int n = size - 1;
-    if (bordered->rows() != size) bordered->resize(size, size);
-    bordered->topLeftCorner(n, n) = a;
-    bordered->topRightCorner(n, 1) = column;
-    bordered->row(n) = row.transpose();
-    return compute(*bordered);
-  }
-  // With the blocks' rows [0 D c_B] (their coupling to the core dropped), their unknowns are
-  // x_B = D^-1 (r_B - c_B x_lambda), and the core's and lambda's solve the Schur complement
-  // [A_CC, c_C - A_CB W; t_C^T, t_lambda - t_B . W], W = D^-1 c_B; det = det D x its det.
-  bool ComputeDecoupled(const Matrix& a, const Vector& column, const Vector& row, int coupled) {
-    const int n = static_cast<int>(a.rows()), m = n - coupled;
-    core = coupled;
-    block_inverses.resize(2 * m);
-    eliminated.resize(m);
-    blocks_sign = 1;
-    for (int i = 0; i < m; i += 2) {
-      const int r = coupled + i;
-      const double p = a(r, r), q = a(r, r + 1), s = a(r + 1, r), v = a(r + 1, r + 1);
-      const double det = p * v - q * s;
-      if (!(det != 0.0) || !std::isfinite(det)) return false;
-      double* b = block_inverses.data() + 2 * i;
-      b[0] = v / det;
-      b[1] = -q / det;
-      b[2] = -s / det;
-      b[3] = p / det;
-      if (det < 0.0) blocks_sign = -blocks_sign;
-      eliminated[i] = b[0] * column[r] + b[1] * column[r + 1];
-      eliminated[i + 1] = b[2] * column[r] + b[3] * column[r + 1];
-    }
-    coupling = a.block(0, coupled, coupled, m);
-    border_tail = row.segment(coupled, m);
-    reduced_column = column.head(coupled);
-    AddProduct(coupling, eliminated.data(), -1.0, reduced_column.data());
-    reduced_row.resize(coupled + 1);
-    reduced_row.head(coupled) = row.head(coupled);
-    reduced_row[coupled] = row[n] - border_tail.dot(eliminated);
-    use_sparse = false;
-    use_small = true;
-    return small.ComputeBordered(a.topLeftCorner(coupled, coupled), reduced_column, reduced_row);
-  }
-  void SolveDecoupled(const Vector& rhs, Vector* x) const {
-    const int n = static_cast<int>(rhs.size()) - 1, m = n - core;
-    tail.resize(m);
-    for (int i = 0; i < m; i += 2) {
-      const double* b = block_inverses.data() + 2 * i;
-      const double r0 = rhs[core + i], r1 = rhs[core + i + 1];
-      tail[i] = b[0] * r0 + b[1] * r1;
-      tail[i + 1] = b[2] * r0 + b[3] * r1;
-    }
-    reduced_rhs.resize(core + 1);
-    reduced_rhs.head(core) = rhs.head(core);
-    AddProduct(coupling, tail.data(), -1.0, reduced_rhs.data());
-    reduced_rhs[core] = rhs[n] - border_tail.dot(tail);
-    small.solve(reduced_rhs, &reduced_x);
-    x->resize(n + 1);
-    x->head(core) = reduced_x.head(core);
-    x->segment(core, m) = tail - reduced_x[core] * eliminated;
-    (*x)[n] = reduced_x[core];
-  }
-  // Into *x (of the right size: the dense paths then allocate nothing).
-  void solve(const Vector& rhs, Vector* x) const {
-    if (core >= 0) {
-      SolveDecoupled(rhs, x);
-    } else if (use_small) {
-      small.solve(rhs, x);
-    } else if (!use_sparse) {
-      x->noalias() = dense.solve(rhs);
-    } else {
-      *x = sparse.solve(rhs);
-    }
-  }
-  // Sign of the determinant (0 if singular) and, unless log_abs is null, log |det|.
-  int Sign(double* log_abs) const {
-    if (core >= 0) {
-      const int sign = small.Sign(log_abs);
-      for (size_t i = 0; log_abs != nullptr && i < static_cast<size_t>(block_inverses.size());
-           i += 4) {
-        const double* b = block_inverses.data() + i;
-        *log_abs -= std::log(std::abs(b[0] * b[3] - b[1] * b[2]));  // det D_i = 1 / det D_i^-1
-      }
-      return sign * blocks_sign;
-    }
-    if (use_small) return small.Sign(log_abs);
-    if (use_sparse) {
-      if (log_abs != nullptr) *log_abs = sparse.logAbsDeterminant();
-      return static_cast<int>(sparse.signDeterminant());
-    }
-    const auto& lu = dense.matrixLU();
-    int sign = dense.permutationP().determinant() > 0 ? 1 : -1;
-    double log_sum = 0.0;
-    for (int i = 0; i < lu.rows(); ++i) {
-      if (!(lu(i, i) != 0.0)) return 0;
-      if (lu(i, i) < 0.0) sign = -sign;
-      if (log_abs != nullptr) log_sum += std::log(std::abs(lu(i, i)));
-    }
-    if (log_abs != nullptr) *log_abs = log_sum;
-    return sign;
-  }
-};
-
 // Buffers of the Newton and tangent solves, sized once per discretisation (no allocation in
 // the Newton loop), and the provenance of the factorisation they hold.
 struct Workspace {
   int n = -1;
   Vector u, residual, jacobian_lambda, rhs, unit, delta;
   Matrix jacobian, bordered;
-  BorderedSolver lu;
+  BorderedLu lu;
   int evaluations = 0, factorisations = 0;
   // The factorisation is of [F_u F_lambda; border^T] at some earlier iterate. `drift`: how
   // far the steps since have moved the iterate from that point (sum of the steps' inf-norms;
@@ -247,7 +63,7 @@ struct Workspace {
     rhs.resize(n + 1);
     unit.resize(n + 1);
     delta.resize(n + 1);
-    if (n + 1 > BorderedSolver::kSmallLuMax) lu.dense = Eigen::PartialPivLU<Matrix>(n + 1);
+    lu.Reserve(n + 1);
     steps.resize(n + 1, 16);
     step_norms.resize(16);
   }
@@ -378,9 +194,11 @@ void RememberStep(Workspace& ws) {
 // factorisation. *iterations counts factorisations plus a quarter of the quasi-Newton steps
 // (the step controller's measure of the corrector's work).
 // An iterate further than max_distance from the predictor ends the corrector as failed.
-bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
-             const Vector& y_pred, const ContinuationOptions& options, Vector* y,
-             int* iterations, double max_distance = INFINITY) {
+// Flattened: the compiler had left some of the corrector's Eigen reductions and assignments
+// out of line (2.966 M instructions a benchmark curve against 2.942 M flattened).
+[[gnu::flatten]] bool Correct(const ContinuationProblem& problem, Workspace& ws, const Vector& t,
+                              const Vector& y_pred, const ContinuationOptions& options, Vector* y,
+                              int* iterations, double max_distance = INFINITY) {
   // A quasi-Newton step costs a residual and a back-substitution; four of them weigh about
   // one Newton iteration for the step controller (two let it cut the benchmark curve's steps
   // to 38 points from 28 and cost 40 % more time).
@@ -1118,9 +936,8 @@ bool SolveAtFixedLambda(const ContinuationProblem& problem, double lambda, Vecto
                                       ", the problem " + std::to_string(n) + " unknowns");
   Vector residual(n), jacobian_lambda(n), delta(n);
   Matrix jacobian(n, n);
-  BorderedSolver lu;  // the same dense and sparse paths as the bordered systems
-  lu.sparse_above = options.sparse_above;
-  lu.sparse_density = options.sparse_density;
+  BorderedLu lu;  // the same dense and sparse paths as the bordered systems
+  lu.SetSparse(options.sparse_above, options.sparse_density);
   NewtonMonitor monitor{NewtonTolerance(problem, options, *u)};
   for (int k = 0; k < 4 * options.max_newton_iterations; ++k) {
     if (!problem.Evaluate(*u, lambda, &residual, &jacobian, nullptr)) return false;
@@ -1144,8 +961,7 @@ bool SolveOnHyperplane(const ContinuationProblem& problem, const Vector& normal,
   RequireArgument(u->size() == n && normal.size() == n + 1 && normal.norm() > 0.0,
                   "SolveOnHyperplane: u or the normal does not match the problem's unknowns");
   Workspace ws;
-  ws.lu.sparse_above = options.sparse_above;
-  ws.lu.sparse_density = options.sparse_density;
+  ws.lu.SetSparse(options.sparse_above, options.sparse_density);
   ws.Resize(n);
   Vector y;
   int used = 0;
@@ -1168,8 +984,7 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
   ContinuationSummary& summary = branch.summary;
   summary.message.clear();
   Workspace ws;
-  ws.lu.sparse_above = options.sparse_above;
-  ws.lu.sparse_density = options.sparse_density;
+  ws.lu.SetSparse(options.sparse_above, options.sparse_density);
   ws.Resize(problem.num_unknowns());
   const auto finish = [&](ContinuationTermination termination, const std::string& message) {
     summary.termination = termination;
