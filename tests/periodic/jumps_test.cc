@@ -20,6 +20,7 @@ TEST(JumpsOptions, DefaultsAreValid) {
   EXPECT_FALSE(nested.IsValid(&why));
   EXPECT_EQ(why.rfind("response.", 0), 0u) << why;
   EXPECT_THROW(HertzJumps(0.013, 0.005, bad), std::invalid_argument);
+  EXPECT_THROW(HertzJumps(-0.013, 0.005), std::invalid_argument);  // as HertzFrequencyResponse
 }
 
 TEST(HertzJumps, TheBenchmarkCurvesJumpsAreItsFolds) {
