@@ -11,7 +11,7 @@ int main() {
 
   const Jumps jumps = HertzJumps(sigma, zeta);  // from above the resonance to its second fold
   if (!jumps.ok()) {
-    std::fprintf(stderr, "not converged: %s\n", jumps.response.summary.BriefReport().c_str());
+    std::fprintf(stderr, "not converged: %s\n", jumps.BriefReport().c_str());
     return 3;
   }
   for (const ResponseEvent& fold : jumps.response.folds) {

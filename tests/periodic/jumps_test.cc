@@ -33,6 +33,11 @@ TEST(HertzJumps, TheBenchmarkCurvesJumpsAreItsFolds) {
   EXPECT_TRUE(jumps.note.empty()) << jumps.note;
   EXPECT_EQ(jumps.options.omega_max, 1.05);  // sqrt(1 + 2 sigma) = 1.013, clamped
   ASSERT_EQ(jumps.response.folds.size(), 2u);
+  const std::string report = jumps.BriefReport();
+  EXPECT_EQ(report.rfind("jumps (harmonic balance): down at omega = 0.95637823577", 0), 0u)
+      << report;
+  EXPECT_NE(report.find(", up at omega = 0.98339331036"), std::string::npos) << report;
+  EXPECT_NE(report.find("; frequency response: "), std::string::npos) << report;
   EXPECT_EQ(jumps.response.folds[0].jump, "down");
   EXPECT_EQ(jumps.response.folds[1].jump, "up");
   FrequencyResponseOptions whole;

@@ -36,6 +36,20 @@ class RunDownStop final : public ContinuationObserver {
 
 }  // namespace
 
+std::string Jumps::BriefReport() const {
+  std::string report = std::string("jumps (") +
+                       (method == PeriodicMethod::kShooting ? "shooting" : "harmonic balance") +
+                       "):";
+  if (response.folds.empty()) report += " none";
+  for (size_t i = 0; i < response.folds.size(); ++i) {
+    const ResponseEvent& f = response.folds[i];
+    report += std::string(i == 0 ? " " : ", ") + (f.jump.empty() ? "fold" : f.jump) +
+              " at omega = " + FormatDigits(f.omega, 12);
+  }
+  if (!note.empty()) report += "; " + note;
+  return report + "; " + response.BriefReport();
+}
+
 bool JumpsOptions::IsValid(std::string* why) const {
   return CheckField(std::isfinite(omega_min) && omega_min > 0.0 && omega_min < 1.0, "omega_min",
                     omega_min, "lie in (0, 1)", why) &&

@@ -38,6 +38,9 @@ struct Jumps {
   std::string note;
 
   bool ok() const { return response.ok(); }
+  /// "jumps (harmonic balance): down at omega = 0.956378235770, up at omega = ...", the note,
+  /// then the path's report.
+  std::string BriefReport() const;
 };
 
 /// The curve from omega = clamp(sqrt(1 + 2 sigma), 1.05, 1.5), where the linear amplitude is
