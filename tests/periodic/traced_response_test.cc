@@ -28,6 +28,8 @@ TEST(TraceFrequencyResponse, FallsBackToShootingWhereHarmonicBalanceStallsInCont
   EXPECT_FALSE(traced.options.refine_folds_by_shooting);
   EXPECT_EQ(traced.note.rfind("harmonic balance stalled at omega = ", 0), 0u) << traced.note;
   EXPECT_NE(traced.note.find("traced by shooting instead"), std::string::npos) << traced.note;
+  EXPECT_EQ(traced.BriefReport().rfind("by shooting: harmonic balance stalled at omega = ", 0), 0u)
+      << traced.BriefReport();
   // Where harmonic balance stalled, shooting passed.
   double highest = 0.0;
   for (const ResponsePoint& p : traced.response.points) highest = std::max(highest, p.omega);
@@ -52,6 +54,9 @@ TEST(TraceResponseWindow, TracesTheBranchFromTheOtherEndWhereTheFirstTurnsBack) 
   EXPECT_TRUE(window.turned_back());
   ASSERT_TRUE(window.other.has_value()) << window.other_failure;
   EXPECT_TRUE(window.other_failure.empty());
+  EXPECT_NE(window.BriefReport().find("; the branch from the other end by harmonic balance: "),
+            std::string::npos)
+      << window.BriefReport();
   const FrequencyResponse& first = window.branch.response;
   EXPECT_EQ(first.points.front().omega, 0.6);
   EXPECT_EQ(first.points.back().omega, 0.6);

@@ -30,6 +30,19 @@ void NoteHowTraced(const FrequencyResponse& r, const FrequencyResponseOptions& o
 
 }  // namespace
 
+std::string TracedResponse::BriefReport() const {
+  return std::string("by ") +
+         (method == PeriodicMethod::kShooting ? "shooting" : "harmonic balance") + ": " +
+         (note.empty() ? "" : note + "; ") + response.BriefReport();
+}
+
+std::string ResponseWindow::BriefReport() const {
+  std::string report = "branch " + branch.BriefReport();
+  if (other) report += "; the branch from the other end " + other->BriefReport();
+  if (!other_failure.empty()) report += "; the branch from the other end failed: " + other_failure;
+  return report;
+}
+
 TracedResponse TraceFrequencyResponse(double sigma, double zeta,
                                       const FrequencyResponseOptions& options, bool fall_back,
                                       ContinuationObserver* progress) {

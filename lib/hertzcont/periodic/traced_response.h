@@ -19,6 +19,9 @@ struct TracedResponse {
   /// The fallback to shooting, a start reached by raising the forcing, or a shooting curve
   /// retried at a finer integrator tolerance, each in one clause ("; " between them).
   std::string note;
+
+  /// "by harmonic balance: <note>; <the response's report>".
+  std::string BriefReport() const;
 };
 
 /// HertzFrequencyResponse with `options`; where harmonic balance stalls on an orbit that
@@ -43,6 +46,8 @@ struct ResponseWindow {
 
   /// Whether the first branch returned to its start (and so the other was needed).
   bool turned_back() const { return other.has_value() || !other_failure.empty(); }
+  /// The first branch's report, then the other's (or why it is missing).
+  std::string BriefReport() const;
 };
 
 /// Both branches as above. When the first branch fails, the other is not traced.
