@@ -196,24 +196,6 @@ class ResponseCommandBase : public Command {
                            "; raise it for results to the tolerance");
       }
     }
-    // Far past the cusp the branch from --omega-min can fold back to it (sigma = 0.3, zeta =
-    // 0.0086: up to a fold at 0.836 and back to 0.6): the window above its turn lies on another
-    // branch, which frf traces from the other end; said here when that failed.
-    if (!events_only && &r == unfollowed_turn_) {
-      double highest = r.points.front().omega;
-      for (const auto& p : r.points) highest = std::max(highest, p.omega);
-      for (const auto& f : r.folds) highest = std::max(highest, f.omega);
-      double lowest = r.points.front().omega;
-      for (const auto& p : r.points) lowest = std::min(lowest, p.omega);
-      for (const auto& f : r.folds) lowest = std::min(lowest, f.omega);
-      const bool up = r.points.front().omega <= r.points[1].omega;
-      warnings.push_back(std::string("the branch turned back to --omega-") + (up ? "min" : "max") +
-                         " = " + Num(r.points.front().omega, 6) +
-                         " from omega = " + Num(up ? highest : lowest, 6) + ": the response " +
-                         (up ? "above" : "below") +
-                         " it lies on another branch, whose tracing from --omega-" +
-                         (up ? "max" : "min") + " failed: " + other_branch_failure_);
-    }
     if (r.summary.termination == ContinuationTermination::kMaxPoints && !r.points.empty()) {
       warnings.push_back("the curve stopped at --max-points = " + std::to_string(r.summary.points) +
                          " (omega = " + Num(r.points.back().omega, 6) +
@@ -260,11 +242,6 @@ class ResponseCommandBase : public Command {
   bool no_refine_{false};
   int max_harmonics_{128};
   double tolerance_{1e-9};
-  bool from_above_{false};  // frf --from-above (the curve's direction)
-  // frf: a branch that turned back to its start and whose branch from the window's other end
-  // could not be traced (Warnings says so), and why.
-  const FrequencyResponse* unfollowed_turn_{nullptr};
-  std::string other_branch_failure_;
   int max_points_{5000};
   int segments_{1};
   RigArguments rig_;
@@ -439,13 +416,32 @@ class FrfCommand final : public ResponseCommandBase {
     return document;
   }
 
-  // Warnings (over the points and folds) and, for a branch that left the window within a
+  // Warnings (over the points and folds); for a branch that turned back to its start and whose
+  // other branch could not be traced, that; and, for a branch that left the window within a
   // step of its last point but whose corrector did not converge on the bound itself, that it
   // ends short of it (harmonic balance's Newton steps can cycle on the switched force deep in
   // contact loss: sigma = 0.4, zeta = 0.02 from 1.2 ends at 0.7022 of [0.7, 1.2]).
   std::vector<std::string> BranchWarnings(const FrequencyResponse& r,
                                           const std::string& method) const {
     std::vector<std::string> warnings = Warnings(r, /*events_only=*/false, method);
+    // Far past the cusp the branch from --omega-min can fold back to it (sigma = 0.3, zeta =
+    // 0.0086: up to a fold at 0.836 and back to 0.6): the window above its turn lies on another
+    // branch, which frf traces from the other end; said here when that failed.
+    if (&r == unfollowed_turn_) {
+      double highest = r.points.front().omega;
+      for (const auto& p : r.points) highest = std::max(highest, p.omega);
+      for (const auto& f : r.folds) highest = std::max(highest, f.omega);
+      double lowest = r.points.front().omega;
+      for (const auto& p : r.points) lowest = std::min(lowest, p.omega);
+      for (const auto& f : r.folds) lowest = std::min(lowest, f.omega);
+      const bool up = !from_above_;  // the first branch, the only one that can be unfollowed
+      warnings.push_back(std::string("the branch turned back to --omega-") + (up ? "min" : "max") +
+                         " = " + Num(r.points.front().omega, 6) +
+                         " from omega = " + Num(up ? highest : lowest, 6) + ": the response " +
+                         (up ? "above" : "below") +
+                         " it lies on another branch, whose tracing from --omega-" +
+                         (up ? "max" : "min") + " failed: " + other_branch_failure_);
+    }
     if (r.summary.termination != ContinuationTermination::kReachedBoundary || r.points.empty()) {
       return warnings;
     }
@@ -533,6 +529,11 @@ class FrfCommand final : public ResponseCommandBase {
   }
 
   double omega_min_{0.85}, omega_max_{1.1};
+  bool from_above_{false};  // --from-above (the curve's direction)
+  // A branch that turned back to its start and whose branch from the window's other end could
+  // not be traced (BranchWarnings says so), and why.
+  const FrequencyResponse* unfollowed_turn_{nullptr};
+  std::string other_branch_failure_;
   bool no_stability_{false};
   bool period_doubled_{false};
   double max_step_{0.1};
