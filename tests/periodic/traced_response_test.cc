@@ -9,13 +9,15 @@ namespace hertzcont {
 namespace {
 
 TEST(TraceFrequencyResponse, FallsBackToShootingWhereHarmonicBalanceStallsInContactLoss) {
-  // sigma = 0.2, zeta = 0.02 from 0.6: harmonic balance stalls on the bouncing branch;
-  // shooting, exact across contact loss, traces it past there.
+  // sigma = 0.2, zeta = 0.02 from 0.6 with frf's largest step (0.1): harmonic balance stalls
+  // on the bouncing branch; shooting, exact across contact loss, traces it past there. (With
+  // the library's largest step, 1.0, harmonic balance passes, at its 128 harmonics.)
   FrequencyResponseOptions options;
   options.omega_min = 0.6;
   options.omega_max = 2.5;
   options.stability = false;
   options.refine_folds_by_shooting = true;
+  options.continuation.max_step = 0.1;
   const TracedResponse stalled = TraceFrequencyResponse(0.2, 0.02, options, /*fall_back=*/false);
   EXPECT_FALSE(stalled.response.ok());
   EXPECT_EQ(stalled.method, PeriodicMethod::kHarmonicBalance);

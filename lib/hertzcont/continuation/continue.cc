@@ -955,15 +955,15 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
 
   double h = LambdaLimitedStep(options, t, options.initial_step);
   Vector y_new, t_new, predictor;
-  // dt/ds over the last step (empty when unknown: at the start, after a change of size or a
-  // retreat). Where residuals are exact to rounding (harmonic balance) the predictor is the
-  // branch's second-order expansion y + h t + h^2/2 dt/ds: the tangent line alone leaves the
-  // corrector the curvature's h^2/2 to remove. On the benchmark curve the first residuals
-  // fell fourfold where the branch bends smoothly (225 -> 210 evaluations, -2.8 % of the
-  // instructions); `jumps` took up to 25 % fewer evaluations in 18 cases, with the same
-  // folds. Shooting keeps the tangent line: its tangents carry the integrator's noise, which
-  // the difference quotient amplifies; with it, its noisy folds and sigma_star moved by
-  // 1.4e-8 and 1.3e-8 and a deeply bouncing curve stalled at omega = 0.233.
+  // dt/ds over the last step (empty when unknown: at the start or after a retreat; across a
+  // change of size, from the last tangent remapped, as the turn check takes it). Where residuals
+  // are exact to rounding (harmonic balance) the predictor is the branch's second-order expansion y
+  // + h t + h^2/2 dt/ds: the tangent line alone leaves the corrector the curvature's h^2/2 to
+  // remove. On the benchmark curve the first residuals fell fourfold where the branch bends
+  // smoothly (225 -> 210 evaluations, -2.8 % of the instructions); `jumps` took up to 25 % fewer
+  // evaluations in 18 cases, with the same folds. Shooting keeps the tangent line: its tangents
+  // carry the integrator's noise, which the difference quotient amplifies; with it, its noisy folds
+  // and sigma_star moved by 1.4e-8 and 1.3e-8 and a deeply bouncing curve stalled at omega = 0.233.
   Vector bend;
   const bool curved_predictor = problem.CheapResidual();
   // The stall guard's window: per accepted point, its step and the rejections before it.
@@ -1207,8 +1207,17 @@ Branch Continue(ContinuationProblem& problem, const Vector& u0, double lambda0,
     y_new = Stack(point.u, point.lambda);
     t_new = point.tangent;
     branch.points.push_back(std::move(point));
-    if (curved_predictor && t_new.size() == t.size() && h_used > 0.0) {
-      bend = (t_new - t) / h_used;
+    if (curved_predictor && h_used > 0.0) {
+      if (t_new.size() == t.size()) {
+        bend = (t_new - t) / h_used;
+      } else {
+        // Harmonic balance changes H at a quarter of the benchmark curve's points, mostly
+        // where the branch bends most; there the tangent line alone had left the corrector
+        // first steps of 8e-2. Ten curves: 2752 -> 2640 evaluations; the rig's 530 -> 498.
+        Vector before(t_new.size());
+        before << problem.Remap(t.head(t.size() - 1)), t[t.size() - 1];
+        bend = (t_new - before) / h_used;
+      }
     } else {
       bend.resize(0);
     }
