@@ -17,6 +17,8 @@ add_library(hertzcont
   hertzcont/ode/taylor_flow.cc
   hertzcont/ode/variational.cc
   hertzcont/continuation/continue.cc
+  hertzcont/continuation/corrector.cc
+  hertzcont/continuation/events.cc
   hertzcont/fourier/real_fft.cc
   hertzcont/periodic/harmonic_balance.cc
   hertzcont/periodic/frequency_response.cc
@@ -66,7 +68,9 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS hertzcont EXPORT hertzcontTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY hertzcont DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+# detail/: headers internal to a module (ode, continuation), not part of the API.
+install(DIRECTORY hertzcont DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h"
+  PATTERN "detail" EXCLUDE)
 install(EXPORT hertzcontTargets NAMESPACE hertzcont:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/hertzcont)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/hertzcontConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/hertzcontConfig.cmake
