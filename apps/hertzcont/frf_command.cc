@@ -109,6 +109,10 @@ class ResponseCommandBase : public Command {
                   "again by shooting, exact there)");
     sub->add_option("--max-harmonics", max_harmonics_, "upper bound of the adapted H")
         ->capture_default_str();
+    sub->add_flag("--sampled-damping", sampled_damping_,
+                  "sample the contact's switched damping force itself where the contact opens "
+                  "(plain alternating frequency-time, as other harmonic balance codes; default: "
+                  "the derivative of the clamped eta, continuous in the orbit)");
     sub->add_option("--tolerance", tolerance_, "truncation tolerance of the adapted H")
         ->capture_default_str();
     sub->add_option("--max-points", max_points_, "continuation points at most")->capture_default_str();
@@ -139,6 +143,7 @@ class ResponseCommandBase : public Command {
     o.harmonic_balance.min_harmonics = std::min(o.harmonic_balance.min_harmonics, harmonics_);
     o.harmonic_balance.max_harmonics = max_harmonics_;
     o.harmonic_balance.adaptive = !fixed_harmonics_;
+    o.harmonic_balance.clamped_contact_damping = !sampled_damping_;
     if (fixed_harmonics_) o.harmonic_balance.min_harmonics = harmonics_;
     o.harmonic_balance.truncation_tolerance = tolerance_;
     o.continuation.max_points = max_points_;
@@ -239,6 +244,7 @@ class ResponseCommandBase : public Command {
   CLI::Option* method_option_{nullptr};
   int harmonics_{12};
   bool fixed_harmonics_{false};
+  bool sampled_damping_{false};
   bool no_refine_{false};
   int max_harmonics_{128};
   double tolerance_{1e-9};
@@ -775,8 +781,8 @@ class FloquetCommand final : public ResponseCommandBase {
                                   ": floquet finds its orbits and multipliers by shooting only");
     }
     // Harmonic balance's options, shared with frf and jumps, would be ignored here.
-    for (const char* hb_only :
-         {"--harmonics", "--fixed-harmonics", "--max-harmonics", "--tolerance", "--no-refine"}) {
+    for (const char* hb_only : {"--harmonics", "--fixed-harmonics", "--max-harmonics",
+                                "--tolerance", "--no-refine", "--sampled-damping"}) {
       if (sub_->count(hb_only) > 0) {
         throw std::invalid_argument(std::string(hb_only) +
                                     ": floquet solves by shooting, without harmonic balance");

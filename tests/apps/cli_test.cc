@@ -383,11 +383,16 @@ TEST(Cli, ContactLossInAWindowAwayFromThePeakSaysWhereSigmaStarLies) {
 
 TEST(Cli, AFoldLocusInContactLossByHarmonicBalanceSaysWhatToDo) {
   // The rig's zeta = 0.0086: sigma_star ~ 0.023, and from sigma = 0.05 the orbits impact.
-  const Result in_sigma = RunCli("jumps --sigma-min 0.05 --sigma-max 0.2");
+  // Harmonic balance traces the locus's start from 0.1 to 1 up to sigma = 0.6 at omega_min,
+  // where its Newton fails (the orbit flies for most of the period).
+  const Result in_sigma = RunCli("jumps --sigma-min 0.1 --sigma-max 1");
   EXPECT_EQ(in_sigma.status, 3) << in_sigma.err;
   EXPECT_NE(in_sigma.err.find("use --method shooting"), std::string::npos) << in_sigma.err;
   EXPECT_TRUE(in_sigma.out.empty());
-  const Result in_zeta = RunCli("jumps --zeta-min 0.0005 --zeta-max 0.001 --sigma 0.013");
+  // In zeta, harmonic balance with the switched damping force sampled (--sampled-damping)
+  // fails past 0.77 in omega; with the clamped damping it traces the locus through.
+  const Result in_zeta =
+      RunCli("jumps --zeta-min 0.0005 --zeta-max 0.001 --sigma 0.013 --sampled-damping");
   EXPECT_EQ(in_zeta.status, 3) << in_zeta.err;
   EXPECT_NE(in_zeta.err.find("raise --zeta-min"), std::string::npos) << in_zeta.err;
 }
@@ -413,29 +418,38 @@ TEST(Cli, FrfStartingWhereTheLinearGuessFailsSaysHowItStarted) {
 }
 
 TEST(Cli, FrfWithoutAHarmonicBalanceStartTracesByShooting) {
-  // From omega = 0.96 down at sigma = 0.1, zeta = 0.005 the orbit bounces and harmonic balance
-  // finds no start at all (it had exited 3, leaving the shooting fallback unused).
+  // From omega = 0.96 down at sigma = 0.1, zeta = 0.005 the orbit bounces, and harmonic
+  // balance with the switched damping force sampled (--sampled-damping) finds no start at all
+  // (it had exited 3, leaving the shooting fallback unused). With the clamped damping, the
+  // default, its ramp of the forcing reaches the orbit.
   const Result r = RunCli(
       "frf --from-above --sigma 0.1 --zeta 0.005 --omega-min 0.9 --omega-max 0.96 --no-stability "
-      "--json");
+      "--sampled-damping --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["method"], "shooting");
   EXPECT_NE(j["note"].get<std::string>().find("found no orbit"), std::string::npos) << j["note"];
   // --method hb asked for explicitly is kept, and its failure names the ramp.
   const Result hb = RunCli(
-      "frf --method hb --from-above --sigma 0.1 --zeta 0.005 --omega-min 0.9 --omega-max 0.96");
+      "frf --method hb --from-above --sigma 0.1 --zeta 0.005 --omega-min 0.9 --omega-max 0.96 "
+      "--sampled-damping");
   EXPECT_EQ(hb.status, 3);
   EXPECT_NE(hb.err.find("raising the forcing"), std::string::npos) << hb.err;
+  const Result clamped = RunCli(
+      "frf --method hb --from-above --sigma 0.1 --zeta 0.005 --omega-min 0.9 --omega-max 0.96 "
+      "--no-stability --json");
+  ASSERT_EQ(clamped.status, 0) << clamped.err;
+  EXPECT_EQ(nlohmann::json::parse(clamped.out)["method"], "hb");
 }
 
 TEST(Cli, FrfWarnsWhenItsCurveEndsShortOfItsBound) {
-  // sigma = 0.4, zeta = 0.02 from 1.2 down by harmonic balance: the last step leaves the
-  // window past 0.7, but Newton's steps cycle on the bound itself (the switched force deep in
-  // contact loss, 128 harmonics): the curve ends at 0.7022, and says so.
+  // sigma = 0.4, zeta = 0.02 from 1.2 down by harmonic balance with the switched damping
+  // force sampled (--sampled-damping): the last step leaves the window past 0.7, but no orbit
+  // is reachable on the bound itself (the sampled switch's jumps deep in contact loss, 128
+  // harmonics): the curve ends at 0.7022, and says so. (With the clamped damping it lands.)
   const Result r = RunCli(
       "frf --sigma 0.4 --zeta 0.02 --omega-min 0.7 --omega-max 1.2 --from-above --no-stability "
-      "--json");
+      "--sampled-damping --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   const double end = j["points"].back()["omega"].get<double>();
@@ -450,7 +464,9 @@ TEST(Cli, FrfWarnsWhenItsCurveEndsShortOfItsBound) {
   }
   EXPECT_TRUE(said) << j["warnings"];
   // A curve that lands on its bound says nothing of the kind.
-  const Result landed = RunCli("frf --sigma 0.013 --zeta 0.005 --no-stability --json");
+  const Result landed = RunCli(
+      "frf --sigma 0.4 --zeta 0.02 --omega-min 0.7 --omega-max 1.2 --from-above --no-stability "
+      "--json");
   ASSERT_EQ(landed.status, 0) << landed.err;
   const nlohmann::json quiet = nlohmann::json::parse(landed.out);  // alive through the loop
   for (const auto& w : quiet["warnings"]) {
@@ -709,11 +725,12 @@ TEST(Cli, JumpsByShootingAgreeWithHarmonicBalance) {
 
 TEST(Cli, JumpsLocatesTheRigsJumpDownFoldByShootingWhereTheContactIsLost) {
   // The paper's rig (the default): its jump-down fold's orbit loses contact, where harmonic
-  // balance cannot locate it (a jump of its fold test between two sheets of the branch, 1e-4
-  // from the exact fold). By default jumps locates it again by shooting; the whole search by
-  // shooting is the independent check (measured 2.3e-12 apart in omega; 8.6e-9 in eta_min,
-  // which is first order in where along the branch the fold was located, omega only second:
-  // shooting's fold states spread by 1.1e-7 across runs, so 1e-6).
+  // balance locates it to its truncation's accuracy (measured 5.0e-7 from shooting's; with the
+  // switched damping force sampled it had failed to, 1.1e-4 away). By default jumps locates it
+  // again by shooting; the whole search by shooting is the independent check (measured
+  // 2.5e-12 apart in omega; 1.9e-10 in eta_min, which is first order in where along the branch
+  // the fold was located, omega only second: shooting's fold states spread by 1.1e-7 across
+  // runs, so 1e-6).
   const Result refined = RunCli("jumps --json");
   const Result shooting = RunCli("jumps --json --method shooting");
   const Result plain = RunCli("jumps --json --no-refine");
@@ -735,10 +752,12 @@ TEST(Cli, JumpsLocatesTheRigsJumpDownFoldByShootingWhereTheContactIsLost) {
   EXPECT_FALSE(a["folds"][1].contains("refined_by"));
   EXPECT_EQ(a["folds"][1]["omega"].get<double>(), c["folds"][1]["omega"].get<double>());
   // No fold is left in contact loss by harmonic balance alone: nothing to warn about. Without
-  // the refinement the fold is unlocated and the warning stands.
+  // the refinement harmonic balance's own fold stands, 5e-7 from shooting's (bound 2e-6), and
+  // the warning on its orbit in contact loss with it.
   EXPECT_TRUE(a["warnings"].empty());
-  EXPECT_FALSE(c["folds"][0]["located"].get<bool>());
+  EXPECT_TRUE(c["folds"][0]["located"].get<bool>());
   EXPECT_FALSE(c["folds"][0].contains("refined_by"));
+  EXPECT_NEAR(c["folds"][0]["omega"].get<double>(), b["folds"][0]["omega"].get<double>(), 2e-6);
   EXPECT_FALSE(c["warnings"].empty());
   // The text names both: shooting's fold, and harmonic balance's own (its search in contact
   // loss, unlocated, whose value depends on the path: 0.9184 and 0.91816 have been printed).
@@ -753,10 +772,11 @@ TEST(Cli, JumpsLocatesTheRigsJumpDownFoldByShootingWhereTheContactIsLost) {
 }
 
 TEST(Cli, JumpsFallsBackToShootingWhereHarmonicBalanceStallsInContactLoss) {
-  // sigma = 0.016, zeta = 0.005: harmonic balance stalls at omega = 0.887, on its way down to
-  // the jump-down fold (0.862, eta_min = -2.38). Without --method, jumps then traces the
-  // search by shooting and says so.
-  const Result r = RunCli("jumps --sigma 0.016 --zeta 0.005 --json");
+  // sigma = 0.016, zeta = 0.005: harmonic balance with the switched damping force sampled
+  // (--sampled-damping) stalls at omega = 0.887, on its way down to the jump-down fold (0.862,
+  // eta_min = -2.38). Without --method, jumps then traces the search by shooting and says so.
+  // (With the clamped damping, the default, harmonic balance reaches the fold itself.)
+  const Result r = RunCli("jumps --sigma 0.016 --zeta 0.005 --sampled-damping --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["method"], "shooting");
@@ -773,7 +793,7 @@ TEST(Cli, JumpsFallsBackToShootingWhereHarmonicBalanceStallsInContactLoss) {
   ASSERT_EQ(h.folds.size(), 1u) << h.BriefReport();
   EXPECT_NEAR(j["folds"][1]["omega"].get<double>(), h.folds[0].omega, 1e-8);
   // The text says it too.
-  const Result text = RunCli("jumps --sigma 0.016 --zeta 0.005");
+  const Result text = RunCli("jumps --sigma 0.016 --zeta 0.005 --sampled-damping");
   ASSERT_EQ(text.status, 0) << text.err;
   EXPECT_NE(text.out.find("Jumps (shooting)"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("traced by shooting instead"), std::string::npos) << text.out;

@@ -452,8 +452,11 @@ TEST(FrequencyResponse, HarmonicBalanceDeepInContactLossStallsInsteadOfCreeping)
   // corrector; 234 points, 0.56 s with chord steps, whose cheaper failures let the creep
   // advance a little further per window), with the same verdict that harmonic balance
   // cannot follow this branch. Traced through FrequencyResponseOf (no cap on the steps'
-  // change of omega), as for any model.
+  // change of omega), as for any model. All with the switched damping force sampled
+  // (clamped_contact_damping = false): with the clamped damping, the default, harmonic balance
+  // follows the branch to both folds (below).
   FrequencyResponseOptions options = JumpsOptions();
+  options.harmonic_balance.clamped_contact_damping = false;
   const HertzContact model(0.005);
   const FrequencyResponse r = FrequencyResponseOf(model, HertzContact::Load(0.018, 0.0),
                                                   Vector::Zero(1), options);
@@ -470,6 +473,23 @@ TEST(FrequencyResponse, HarmonicBalanceDeepInContactLossStallsInsteadOfCreeping)
   EXPECT_LT(capped.points.size(), 400u) << capped.BriefReport();
   ASSERT_FALSE(capped.points.empty());
   EXPECT_TRUE(capped.points.back().contact_loss);
+  // With the clamped damping the same search reaches both folds: the jump down deep in
+  // contact loss (eta_min = -4.64, in flight for half the period) 2.2e-4 from shooting's
+  // (measured; H is capped at 128, and the truncation converges only algebraically there:
+  // bound 5e-4), the jump up in contact to the event tolerance.
+  FrequencyResponseOptions clamped = JumpsOptions();
+  const FrequencyResponse both = HertzFrequencyResponse(0.018, 0.005, clamped);
+  ASSERT_TRUE(both.ok()) << both.BriefReport();
+  ASSERT_EQ(both.folds.size(), 2u);
+  clamped.method = PeriodicMethod::kShooting;
+  const FrequencyResponse exact = HertzFrequencyResponse(0.018, 0.005, clamped);
+  ASSERT_EQ(exact.folds.size(), 2u) << exact.BriefReport();
+  for (int f = 0; f < 2; ++f) {
+    std::printf("fold %d: harmonic balance %.9f (eta_min %.4f), shooting %.9f\n", f,
+                both.folds[f].omega, both.folds[f].orbit.eta_min, exact.folds[f].omega);
+    const bool in_contact = both.folds[f].orbit.eta_min > -1.5;
+    EXPECT_NEAR(both.folds[f].omega, exact.folds[f].omega, in_contact ? 1e-9 : 5e-4) << f;
+  }
   // The guard is off with stall_points = 0 (not run here: that is the 21 s creep).
   options.continuation.stall_points = -1;
   std::string why;
@@ -581,7 +601,9 @@ TEST(FrequencyResponse, AStartTheLinearGuessMissesIsReachedByRaisingTheForcing) 
 TEST(FrequencyResponse, AStartInContactLossIsReachedByRaisingTheForcingByShooting) {
   // sigma = 0.5, zeta = 0.05 from omega = 0.8: the orbit there flies (eta_min = -4.6);
   // shooting's Newton from the linear response fails, and so does harmonic balance's ramp of
-  // the forcing (its switched force converges slowly in H); shooting's own ramp reaches it.
+  // the forcing with the switched damping force sampled (clamped_contact_damping = false);
+  // shooting's own ramp reaches it. Harmonic balance's ramp with the clamped damping reaches it
+  // too, the same orbit.
   const double sigma = 0.5, zeta = 0.05, omega = 0.8;
   FrequencyResponseOptions options;
   options.method = PeriodicMethod::kShooting;
@@ -597,10 +619,20 @@ TEST(FrequencyResponse, AStartInContactLossIsReachedByRaisingTheForcingByShootin
   EXPECT_LT(PeriodicityDefect(sigma, zeta, r.points.front().harmonics, omega), 1e-8);
   // Without a ramp that reaches it, the failure says so.
   options.method = PeriodicMethod::kHarmonicBalance;
+  options.harmonic_balance.clamped_contact_damping = false;
   const FrequencyResponse hb = HertzFrequencyResponse(sigma, zeta, options);
   EXPECT_EQ(hb.summary.termination, ContinuationTermination::kInitialPointFailed);
   EXPECT_NE(hb.summary.message.find("raising the forcing"), std::string::npos)
       << hb.summary.message;
+  options.harmonic_balance.clamped_contact_damping = true;
+  const FrequencyResponse clamped = HertzFrequencyResponse(sigma, zeta, options);
+  ASSERT_TRUE(clamped.ok()) << clamped.BriefReport();
+  EXPECT_TRUE(clamped.started_by_forcing_ramp);
+  ASSERT_FALSE(clamped.points.empty());
+  EXPECT_EQ(clamped.points.front().omega, omega);
+  std::printf("the start's eta_min: shooting %.10f, harmonic balance %.10f\n",
+              r.points.front().orbit.eta_min, clamped.points.front().orbit.eta_min);
+  EXPECT_NEAR(clamped.points.front().orbit.eta_min, r.points.front().orbit.eta_min, 1e-5);
 }
 
 TEST(SteadyStatesAt, AnOmegaTheBranchFromBelowNeverReachesIsFoundFromAbove) {

@@ -395,11 +395,13 @@ TEST(HarmonicBalance, AffineGapsGiveTheSameLeastGapAsTheGenericPath) {
 TEST(HarmonicBalance, ClosedContactDampingInTheFrequencyDomainMatchesTheSampledDamping) {
   // Where the contact stays closed, HertzContact's damping is added as 2 zeta omega D u
   // instead of being sampled with q'. Against the generic path (ForwardingHertz without the
-  // declarations samples q' and the damping): residual, Jacobian and d/d omega at every point of the benchmark curve
-  // and of a curve that loses contact (there the sampled path is taken), to rounding
+  // declarations samples q' and the damping): residual, Jacobian and d/d omega at every
+  // closed orbit of the benchmark curve and of a curve that loses contact, to rounding
   // (measured 2.2e-16; 1e-14 allows the FFT's N eps). A declared damping 1e-7 off moves the
   // residual by about 1e-7 |D u| 2 zeta omega (6e-11 measured at the closed curve's least),
-  // so the path is taken and its term checked.
+  // so the path is taken and its term checked. Where the contact opens, a model that declares
+  // only the closed-contact damping (not DampingOnlyInContact) is sampled as before; the Hertz
+  // contact's clamped term is checked in the next tests.
   for (const double sigma : {0.013, 0.0255}) {
     const FrequencyResponse r = WindowCurve(sigma);
     ASSERT_TRUE(r.ok()) << r.BriefReport();
@@ -420,11 +422,12 @@ TEST(HarmonicBalance, ClosedContactDampingInTheFrequencyDomainMatchesTheSampledD
       ASSERT_TRUE(apart.Evaluate(p.harmonics, p.omega, &ra, &ja, &la));
       ASSERT_TRUE(sampled.Evaluate(p.harmonics, p.omega, &rs, &js, &ls));
       ASSERT_TRUE(off.Evaluate(p.harmonics, p.omega, &ro, nullptr, nullptr));
-      largest = std::max({largest, (ra - rs).lpNorm<Eigen::Infinity>(),
-                          (ja - js).lpNorm<Eigen::Infinity>(), (la - ls).lpNorm<Eigen::Infinity>()});
       if (p.contact_loss) {
-        EXPECT_EQ((ro - ra).lpNorm<Eigen::Infinity>(), 0.0) << p.omega;
+        EXPECT_EQ((ro - rs).lpNorm<Eigen::Infinity>(), 0.0) << p.omega;  // sampled alike
       } else {
+        largest =
+            std::max({largest, (ra - rs).lpNorm<Eigen::Infinity>(),
+                      (ja - js).lpNorm<Eigen::Infinity>(), (la - ls).lpNorm<Eigen::Infinity>()});
         off_by = std::min(off_by, (ro - ra).lpNorm<Eigen::Infinity>());
       }
     }
@@ -434,6 +437,77 @@ TEST(HarmonicBalance, ClosedContactDampingInTheFrequencyDomainMatchesTheSampledD
       EXPECT_GT(off_by, 1e-11) << sigma;
     }
   }
+}
+
+// An orbit of amplitude 2.2 about eta = 0.3 (gap closed where eta > -3/2): the contact opens
+// for a fifth of the period (6 of 32 samples at H = 7).
+Vector OpeningOrbit(const HarmonicBalance& hb) {
+  Vector u = Vector::Zero(hb.num_unknowns());
+  u[0] = 0.3;
+  u[1] = 2.2;
+  u[2] = 0.4;
+  u[3] = -0.3;
+  u[4] = 0.1;
+  u[6] = 0.05;
+  return u;
+}
+
+TEST(HarmonicBalance, HertzJacobianMatchesFiniteDifferencesWhereTheContactOpens) {
+  // The damping there is 2 zeta d/dt of eta clamped at -3/2 (DampingOnlyInContact): its
+  // Jacobian omega D T(V), not omega T(V) D, with the switch's motion in the difference. The
+  // central differences straddle no sample's switch (the nearest sample lies 0.026 from it).
+  const HertzContact model(0.05);
+  HarmonicBalanceOptions options;
+  options.harmonics = 7;
+  options.adaptive = false;
+  for (auto parameter :
+       {HarmonicBalance::Parameter::kOmega, HarmonicBalance::Parameter::kForcingScale}) {
+    const HarmonicBalance hb(model, HertzContact::Load(0.3, 0.9), options, parameter);
+    const Vector u = OpeningOrbit(hb);
+    ASSERT_LT(hb.Summarize(u, 0.9).eta_min, -1.5);
+    ExpectJacobiansMatchFiniteDifferences(
+        hb, u, parameter == HarmonicBalance::Parameter::kOmega ? 0.9 : 0.3);
+  }
+}
+
+TEST(HarmonicBalance, ASampleCrossingTheSwitchMovesTheResidualContinuously) {
+  // Shifting the orbit so that one sample crosses eta = -3/2, by 2e-9: the clamped damping
+  // moves the residual by that times its derivative (measured 1.9e-9), where the damping
+  // sampled with the switch jumps by about 2 zeta |eta'| over N at the sample (1.1e-2). The
+  // jumps had left harmonic balance no orbit in narrow windows of omega in contact loss
+  // (sigma = 0.4, zeta = 0.02 near 0.7: none in (0.69965, 0.70014) at H = 128).
+  const HertzContact hertz(0.05);
+  const ForwardingHertz switched(0.05, false, -1.0);  // the generic, sampled path
+  HarmonicBalanceOptions options;
+  options.harmonics = 7;
+  options.adaptive = false;
+  const HarmonicBalance clamped_hb(hertz, HertzContact::Load(0.3, 0.0), options);
+  const HarmonicBalance switched_hb(switched, HertzContact::Load(0.3, 0.0), options);
+  Vector u = OpeningOrbit(clamped_hb);
+  // The sample nearest the switch, from the series at the N sample phases.
+  const int n = clamped_hb.num_samples();
+  double nearest = INFINITY;
+  for (int j = 0; j < n; ++j) {
+    const double phi = 2.0 * std::numbers::pi * j / n;
+    double q = u[0];
+    for (int k = 1; k <= 7; ++k)
+      q += u[2 * k - 1] * std::cos(k * phi) + u[2 * k] * std::sin(k * phi);
+    if (std::abs(q + 1.5) < std::abs(nearest)) nearest = q + 1.5;
+  }
+  ASSERT_LT(std::abs(nearest), 0.5);
+  const auto jump = [&](const HarmonicBalance& hb) {
+    Vector below = u, above = u, rb, ra;
+    below[0] -= nearest + 1e-9;
+    above[0] -= nearest - 1e-9;
+    EXPECT_TRUE(hb.Evaluate(below, 0.9, &rb, nullptr, nullptr));
+    EXPECT_TRUE(hb.Evaluate(above, 0.9, &ra, nullptr, nullptr));
+    return (ra - rb).lpNorm<Eigen::Infinity>();
+  };
+  const double clamped_jump = jump(clamped_hb), switched_jump = jump(switched_hb);
+  std::printf("residual change across the switch: clamped %.1e, switched %.1e\n", clamped_jump,
+              switched_jump);
+  EXPECT_LT(clamped_jump, 1e-7);
+  EXPECT_GT(switched_jump, 1e-5);
 }
 
 TEST(HarmonicBalance, LinearOscillatorIsExact) {

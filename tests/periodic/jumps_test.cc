@@ -59,11 +59,15 @@ TEST(HertzJumps, TheBenchmarkCurvesJumpsAreItsFolds) {
 TEST(HertzJumps, AResonanceThatBouncesPastOmegaMinHasItsJumpUpOnly) {
   // sigma = 0.2, zeta = 0.005: the resonant branch still bounces at omega_min = 0.2, so its
   // jump down lies below; the jump up is the small-amplitude branch's fold, found from below
-  // from above the superharmonic loops (0.55). Harmonic balance stalls on the bouncing path
-  // (eta_min = -52 at 0.287) and shooting traces it; the jump up keeps contact (eta_min =
-  // -1.31), where a plain harmonic balance curve from 0.55 locates the same fold
-  // independently (measured equal to 12 digits).
-  const Jumps jumps = HertzJumps(0.2, 0.005);
+  // from above the superharmonic loops (0.55). With the switched damping force sampled
+  // (clamped_contact_damping = false) harmonic balance stalls on the bouncing path (eta_min =
+  // -52 at 0.287) and shooting traces it; the jump up keeps contact (eta_min = -1.31), where a
+  // plain harmonic balance curve from 0.55 locates the same fold independently (measured
+  // equal to 12 digits). With the clamped damping (the default) harmonic balance traces the
+  // bouncing path itself, to the same verdict and fold.
+  JumpsOptions sampled;
+  sampled.response.harmonic_balance.clamped_contact_damping = false;
+  const Jumps jumps = HertzJumps(0.2, 0.005, sampled);
   ASSERT_TRUE(jumps.ok()) << jumps.response.BriefReport();
   EXPECT_EQ(jumps.method, PeriodicMethod::kShooting);
   EXPECT_EQ(jumps.note.rfind("harmonic balance stalled at omega = ", 0), 0u) << jumps.note;
@@ -79,8 +83,15 @@ TEST(HertzJumps, AResonanceThatBouncesPastOmegaMinHasItsJumpUpOnly) {
   ASSERT_EQ(below.folds.size(), 1u) << below.BriefReport();
   EXPECT_NEAR(jumps.response.folds[0].omega, below.folds[0].omega, 1e-8);
   EXPECT_GT(jumps.response.folds[0].orbit.eta_min, -1.5);
+  const Jumps clamped = HertzJumps(0.2, 0.005);
+  ASSERT_TRUE(clamped.ok()) << clamped.response.BriefReport();
+  EXPECT_EQ(clamped.method, PeriodicMethod::kHarmonicBalance);
+  EXPECT_NE(clamped.note.find("its jump down lies below omega_min"), std::string::npos)
+      << clamped.note;
+  ASSERT_EQ(clamped.response.folds.size(), 1u);
+  EXPECT_NEAR(clamped.response.folds[0].omega, below.folds[0].omega, 1e-8);
   // Without the fallback the stall is the result.
-  JumpsOptions no_fallback;
+  JumpsOptions no_fallback = sampled;
   no_fallback.fall_back_to_shooting = false;
   const Jumps stalled = HertzJumps(0.2, 0.005, no_fallback);
   EXPECT_FALSE(stalled.ok());

@@ -189,9 +189,12 @@ TEST(Shooting, AnotherSectionGivesTheSameOrbitAndMultipliers) {
 TEST(Shooting, HarmonicBalanceConvergesOnlyAlgebraicallyOnAnImpactingOrbit) {
   // The impacting orbit by shooting (rtol 1e-13) against HB at fixed H. At separation the
   // contact's damping force drops from 2 zeta |eta'| to zero, a jump: the orbit's harmonics
-  // decay like k^-3 and no truncation does better than ~H^-2. Measured, largest of the
-  // eta_min and eta_max errors: 1.8e-3 (H = 32), 3.3e-4 (128), 1.1e-4 (256), an order of
-  // 1.35 over 32 -> 256 (spectral convergence would be orders of magnitude faster).
+  // decay like k^-3, algebraically. Measured, largest of the eta_min and eta_max errors:
+  // 2.6e-5 (H = 32), 2.4e-6 (64), 5.1e-7 (128), 8.5e-8 (256), an order of 2.75 over
+  // 32 -> 256 (spectral convergence would be orders of magnitude faster). Sampling the
+  // switched damping force itself, whose samples jump as the orbit moves, had held the
+  // errors at 1.8e-3 (32) and 1.1e-4 (256), an order of 1.35; the clamped eta's derivative
+  // (HarmonicBalance: DampingOnlyInContact) is continuous.
   const HertzContact model(0.05);
   Vector x0 = ImpactingOrbitState(model);
   ASSERT_TRUE(x0.allFinite());
@@ -221,9 +224,10 @@ TEST(Shooting, HarmonicBalanceConvergesOnlyAlgebraicallyOnAnImpactingOrbit) {
   const double order = std::log2(coarse / fine) / 3.0;
   std::printf("HB on an impacting orbit: error %.3e at H = 32, %.3e at H = 256, order %.2f\n",
               coarse, fine, order);
-  EXPECT_GT(order, 1.0);
-  EXPECT_LT(order, 2.5);
-  EXPECT_GT(fine, 1e-6);  // far from the 1e-8 of smooth orbits at H ~ 20
+  EXPECT_GT(order, 2.0);
+  EXPECT_LT(order, 4.0);
+  EXPECT_LT(fine, 1e-6);
+  EXPECT_GT(fine, 1e-9);  // far from the 1e-8 of smooth orbits at H ~ 20
 }
 
 TEST(Shooting, FoldsAndMultipliersAgreeWithHarmonicBalance) {
@@ -349,10 +353,10 @@ TEST(Shooting, LocatesTheGrazingPointsOfAnImpactingCurve) {
     });
     EXPECT_NEAR(nearest->omega, s.grazing[g].omega, 1e-6);
   }
-  // The jump-down fold's orbit loses contact. Shooting locates it; harmonic balance's branch
-  // there is cut twice by the hyperplanes that locate it (its fold test jumps between
-  // +-1e-4), so it is reported unlocated, at a corrected point near it: within harmonic
-  // balance's distance from the exact fold at H <= 128 (docs/validation.md: 1e-4 to 4e-4).
+  // The jump-down fold's orbit loses contact. Both locate it; harmonic balance to its
+  // truncation's accuracy there (measured 5.0e-7 from shooting's). With the switched damping
+  // force sampled as it was, its branch had been cut twice by the hyperplanes that locate the
+  // fold (the fold test jumping between +-1e-4): reported unlocated, 1.1e-4 away.
   ASSERT_EQ(s.folds.size(), 2u);
   ASSERT_EQ(hb.folds.size(), 2u);
   const auto fold = [](const FrequencyResponse& r, const std::string& jump) {
@@ -362,8 +366,10 @@ TEST(Shooting, LocatesTheGrazingPointsOfAnImpactingCurve) {
     return *f;
   };
   EXPECT_TRUE(fold(s, "down").located);
-  EXPECT_FALSE(fold(hb, "down").located);
-  EXPECT_NEAR(fold(hb, "down").omega, fold(s, "down").omega, 4e-4);
+  EXPECT_TRUE(fold(hb, "down").located);
+  EXPECT_NEAR(fold(hb, "down").omega, fold(s, "down").omega, 2e-6);
+  std::printf("jump-down fold: shooting %.12f, harmonic balance %.12f\n", fold(s, "down").omega,
+              fold(hb, "down").omega);
   // The jump up, in contact: smooth, located by both, the same to 1e-12 (docs/validation.md).
   EXPECT_TRUE(fold(s, "up").located);
   EXPECT_TRUE(fold(hb, "up").located);

@@ -3,21 +3,24 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <string>
 
 namespace hertzcont {
 namespace {
 
 TEST(TraceFrequencyResponse, FallsBackToShootingWhereHarmonicBalanceStallsInContactLoss) {
-  // sigma = 0.2, zeta = 0.02 from 0.6 with frf's largest step (0.1): harmonic balance stalls
-  // on the bouncing branch; shooting, exact across contact loss, traces it past there. (With
-  // the library's largest step, 1.0, harmonic balance passes, at its 128 harmonics.)
+  // sigma = 0.2, zeta = 0.02 from 0.6 with frf's largest step (0.1) and the switched damping
+  // force sampled (clamped_contact_damping = false): harmonic balance stalls on the bouncing
+  // branch; shooting, exact across contact loss, traces it past there. (With the clamped
+  // damping, the default, harmonic balance traces it: the next test.)
   FrequencyResponseOptions options;
   options.omega_min = 0.6;
   options.omega_max = 2.5;
   options.stability = false;
   options.refine_folds_by_shooting = true;
   options.continuation.max_step = 0.1;
+  options.harmonic_balance.clamped_contact_damping = false;
   const TracedResponse stalled = TraceFrequencyResponse(0.2, 0.02, options, /*fall_back=*/false);
   EXPECT_FALSE(stalled.response.ok());
   EXPECT_EQ(stalled.method, PeriodicMethod::kHarmonicBalance);
@@ -42,6 +45,37 @@ TEST(TraceFrequencyResponse, FallsBackToShootingWhereHarmonicBalanceStallsInCont
   EXPECT_EQ(asked.method, PeriodicMethod::kShooting);
   EXPECT_TRUE(asked.note.empty()) << asked.note;
   EXPECT_EQ(asked.response.points.size(), traced.response.points.size());
+}
+
+TEST(TraceFrequencyResponse, ClampedDampingTracesTheBouncingBranchAsShootingDoes) {
+  // The same window with the clamped damping (the default): harmonic balance traces the
+  // bouncing branch to 2.5 itself (eta_min down to -6.5 at 0.6), with shooting's fold (in
+  // contact) and grazing point (measured 5e-15 and 3.6e-12 apart; the truncation estimate
+  // stays below 1e-7 in contact loss): both to 1e-9, the event tolerance.
+  FrequencyResponseOptions options;
+  options.omega_min = 0.6;
+  options.omega_max = 2.5;
+  options.stability = false;
+  options.continuation.max_step = 0.1;
+  const TracedResponse hb = TraceFrequencyResponse(0.2, 0.02, options);
+  ASSERT_TRUE(hb.response.ok()) << hb.response.BriefReport();
+  EXPECT_EQ(hb.method, PeriodicMethod::kHarmonicBalance);
+  EXPECT_TRUE(hb.note.empty()) << hb.note;
+  options.method = PeriodicMethod::kShooting;
+  const TracedResponse shooting = TraceFrequencyResponse(0.2, 0.02, options);
+  ASSERT_TRUE(shooting.response.ok()) << shooting.response.BriefReport();
+  double deepest = 0.0;
+  for (const ResponsePoint& p : hb.response.points) deepest = std::min(deepest, p.orbit.eta_min);
+  EXPECT_LT(deepest, -5.0);
+  ASSERT_EQ(hb.response.folds.size(), 1u);
+  ASSERT_EQ(shooting.response.folds.size(), 1u);
+  EXPECT_NEAR(hb.response.folds[0].omega, shooting.response.folds[0].omega, 1e-9);
+  ASSERT_EQ(hb.response.grazing.size(), 1u);
+  ASSERT_EQ(shooting.response.grazing.size(), 1u);
+  EXPECT_NEAR(hb.response.grazing[0].omega, shooting.response.grazing[0].omega, 1e-9);
+  std::printf("fold %.3e, grazing %.3e apart; deepest eta_min %.2f\n",
+              hb.response.folds[0].omega - shooting.response.folds[0].omega,
+              hb.response.grazing[0].omega - shooting.response.grazing[0].omega, deepest);
 }
 
 TEST(TraceResponseWindow, TracesTheBranchFromTheOtherEndWhereTheFirstTurnsBack) {

@@ -28,6 +28,7 @@ class HertzContact final : public Oscillator {
   void Gaps(const Vector& q, Vector* gap, Matrix* dgap_dq) const override;
   bool AffineGaps(Vector* offset, Matrix* gradient) const override;
   bool ClosedContactDamping(Matrix* damping) const override;
+  bool DampingOnlyInContact() const override { return true; }  // SPEC.md: none in flight
   bool IsForceFree(ContactState s) const override { return (s & 1u) != 0; }
   void NaturalForce(const Vector& q, const Vector& v, Vector* f, Matrix* df_dq,
                     Matrix* df_dv) const override;

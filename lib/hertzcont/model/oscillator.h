@@ -62,6 +62,10 @@ class Oscillator {
   /// the force f(q, 0) + damping v: harmonic balance then takes the damping term in the
   /// frequency domain and samples q alone. Used for one-dof models with AffineGaps.
   virtual bool ClosedContactDamping(Matrix* /*damping*/) const { return false; }
+  /// True when that damping acts only while the contact is closed (none in flight): with one
+  /// affine gap it is then damping d/dt of q clamped where the gap closes, a continuous
+  /// function of time, which harmonic balance samples instead of the switched v term.
+  virtual bool DampingOnlyInContact() const { return false; }
   /// True when f vanishes identically in state s: the motion M q'' = g(tau) is then integrated
   /// in closed form (free flight) instead of numerically.
   virtual bool IsForceFree(ContactState /*s*/) const { return false; }

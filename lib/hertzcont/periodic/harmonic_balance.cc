@@ -71,6 +71,10 @@ struct HarmonicBalance::Work {
   int n = 0, m = 0, samples = 0;
   Matrix q, dq_dphi, v, f, df_dq, df_dv;  // n x N (df_*: n*n x N, row d*n + l)
   Matrix damping;  // Oscillator::ClosedContactDamping's, when Sample took it apart
+  // q clamped where the contact opens (1 x N), and whether the last Sample filled it.
+  Matrix clamped;
+  bool clamped_now = false;
+  Vector clamped_harmonics;  // its projection (m)
   Vector qj;  // one sample's positions (MinGap)
   // MinGap's Newton on the least gap: the series and its phase derivatives, the gaps and
   // their gradient at one phase.
@@ -89,6 +93,8 @@ struct HarmonicBalance::Work {
     dq_dphi.resize(n, samples);
     v.resize(n, samples);
     f.resize(n, samples);
+    clamped.resize(n, samples);
+    clamped_harmonics.resize(m);
     df_dq.resize(n * n, samples);
     df_dv.resize(n * n, samples);
     qj.resize(n);
@@ -145,6 +151,18 @@ HarmonicBalance::HarmonicBalance(const Oscillator& model, const HarmonicLoad& lo
   // Sample reads the extremes of q alone.
   closed_damping_ = n_ == 1 && affine_gaps_ && model.ClosedContactDamping(&damping) &&
                     damping.rows() == n_ && damping.cols() == n_;
+  // Where the contact opens the damping force C v [gap > 0] jumps; sampled, it moves the
+  // residual by a jump each time a sample crosses the switch, and harmonic balance's branch
+  // broke off in contact loss (sigma = 0.4, zeta = 0.02: no orbit reachable by Newton for
+  // omega in (0.69965, 0.70014) at 128 harmonics, whatever N). The same force is C d/dt of q
+  // clamped where the gap closes (its time derivative is v in contact and zero in flight), a
+  // continuous function whose sampled projection moves continuously with the orbit.
+  if (options.clamped_contact_damping && closed_damping_ && gap_offset_.size() == 1 &&
+      gap_gradient_(0, 0) != 0.0 && model.DampingOnlyInContact()) {
+    clamped_damping_ = true;
+    contact_position_ = -gap_offset_[0] / gap_gradient_(0, 0);
+    contact_side_ = gap_gradient_(0, 0) > 0.0 ? 1 : -1;
+  }
   RequireArgument(load.mean.size() == n_ && load.amplitude.size() == n_,
                   "HarmonicBalance: the load does not match the model's degrees of freedom");
   RequireArgument(parameter != Parameter::kForcingScale || load.omega > 0.0,
@@ -195,6 +213,7 @@ void HarmonicBalance::SamplePositions(const Vector& u) const {
 bool HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians,
                              bool damping_apart) const {
   Work& w = *work_;
+  w.clamped_now = false;
   RealFft& fft = *ffts_.at(samples_);
   const int m = w.m;
   auto spectrum = fft.spectrum();
@@ -215,10 +234,22 @@ bool HarmonicBalance::Sample(const Vector& u, double omega, bool with_jacobians,
       const double g = gap_gradient_(i, 0);
       closed = gap_offset_[i] + g * (g > 0.0 ? q_min : q_max) > 0.0;
     }
-    if (closed && model_.ClosedContactDamping(&w.damping)) {
+    if ((closed || clamped_damping_) && model_.ClosedContactDamping(&w.damping)) {
       w.v.setZero();
+      // v = 0: the force without damping, and df/dv the damping where the contact is closed
+      // (zero in flight), the clamped term's derivative.
       model_.NaturalForceSamples(w.q, w.v, &w.f, with_jacobians ? &w.df_dq : nullptr,
                                  with_jacobians ? &w.df_dv : nullptr, &w.force_scratch);
+      if (!closed) {
+        const double* q = w.q.data();
+        double* c = w.clamped.data();
+        if (contact_side_ > 0) {
+          for (int j = 0; j < samples_; ++j) c[j] = std::max(q[j], contact_position_);
+        } else {
+          for (int j = 0; j < samples_; ++j) c[j] = std::min(q[j], contact_position_);
+        }
+        w.clamped_now = true;
+      }
       return true;
     }
   }
@@ -332,12 +363,19 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
     }
   };
 
-  // The damping taken apart (Sample): C D u, times omega, with D (a_k, b_k) = (k b_k, -k a_k).
+  // The damping taken apart (Sample): C D u, times omega, with D (a_k, b_k) = (k b_k, -k a_k);
+  // where a contact opens, C D of the clamped q's projection.
+  const bool clamped = damping_apart && w.clamped_now;
+  if (clamped) {
+    RowIntoSamples(w.clamped, 0, real);
+    project(w.clamped_harmonics.data());
+  }
+  const double* damped = clamped ? w.clamped_harmonics.data() : u.data();
   const auto add_damping = [&](double* out, int d, double factor) {
     for (int l = 0; l < n_; ++l) {
       const double damping = w.damping(d, l);
       if (damping == 0.0) continue;
-      const double* c = u.data() + l * m;
+      const double* c = damped + l * m;
       for (int k = 1; k <= harmonics_; ++k) {
         out[A(k)] += factor * damping * k * c[B(k)];
         out[B(k)] -= factor * damping * k * c[A(k)];
@@ -420,7 +458,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
       for (int l = 0; l < n_; ++l) {
         const int row = d * n_ + l;
         tabulate(w.df_dq, row, w.re.data(), w.im.data());
-        if (damping_apart) {
+        if (damping_apart && !clamped) {
           // Closed contact with the damping taken apart (Sample): df/dv is the constant C,
           // whose spectrum is C at index 0 alone. Its transform saved (2 % of a curve).
           std::fill(w.vre.begin(), w.vre.end(), 0.0);
@@ -458,12 +496,34 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
         for (int c = 1; c <= h; ++c) {
           double* ca = &block(0, A(c));
           double* cb = &block(0, B(c));
-          const double wc = omega * c;
+          const double wc = clamped ? 0.0 : omega * c;
           ca[0] = sr[c] + wc * vi[c];
           cb[0] = -si[c] + wc * vr[c];
           FillColumnPair(ca, cb, sr, si, vr, vi, c, h, wc);
           ca[A(c)] -= omega * omega * c * c * mass;
           cb[B(c)] -= omega * omega * c * c * mass;
+        }
+        if (clamped) {
+          // omega D T(V) (the clamped q's derivative) instead of omega T(V) D: D acts on the
+          // rows, (D y)_A(k) = k y_B(k), (D y)_B(k) = -k y_A(k), of T(V)'s columns. The two
+          // differ by the commutator, T(V') with V' the switch's delta functions: the damping
+          // force's jumps moving with the switching instants.
+          for (int k = 1; k <= h; ++k) {
+            const double wk = omega * k;
+            col0[A(k)] -= 2.0 * wk * vi[k];
+            col0[B(k)] -= 2.0 * wk * vr[k];
+          }
+          for (int c = 1; c <= h; ++c) {
+            double* ca = &block(0, A(c));
+            double* cb = &block(0, B(c));
+            for (int k = 1; k <= h; ++k) {
+              const double wk = omega * k;
+              ca[A(k)] -= wk * (vi[k + c] + vi[k - c]);
+              ca[B(k)] -= wk * (vr[k - c] + vr[k + c]);
+              cb[A(k)] += wk * (vr[k - c] - vr[k + c]);
+              cb[B(k)] += wk * (vi[k + c] - vi[k - c]);
+            }
+          }
         }
         if (velocity_jacobian == nullptr) continue;
         auto t = velocity_jacobian->block(d * mj, l * mj, mj, mj);
@@ -958,6 +1018,9 @@ double HarmonicBalance::AliasEstimate(const Vector& u, double omega, int harmoni
   Work& w = *work_;
   const bool without_velocity = Sample(u, omega > 0.0 ? omega : 1.0, false, true);
   if (!without_velocity && !(omega > 0.0)) return INFINITY;
+  // An open contact: the clamped q's kinks alias as well, which the force's spectrum alone
+  // does not show (the switched force's jumps had kept N at the safe count there).
+  if (w.clamped_now) return INFINITY;
   RealFft& fft = *ffts_.at(samples_);
   auto spectrum = fft.spectrum();
   auto real = fft.real();

@@ -45,6 +45,12 @@ struct HarmonicBalanceOptions {
   int lean_samples_per_harmonic{3};
   /// Adapt H along the branch so that the estimated truncation error stays near the tolerance.
   bool adaptive{true};
+  /// Where the contact opens, a damping that acts only in contact
+  /// (Oscillator::DampingOnlyInContact) as damping x d/dt of q clamped where the gap closes,
+  /// continuous in the orbit. false: the switched force sampled itself, the plain
+  /// alternating frequency-time scheme, whose samples jump as the orbit moves (for
+  /// comparison; on an impacting orbit its eta_min errs 1.1e-4 at H = 256 against 8.5e-8).
+  bool clamped_contact_damping{true};
   /// Target of the truncation estimate: amplitude of the first omitted harmonic, predicted
   /// from the observed geometric decay of the last harmonics. At 1e-9 the benchmark curve's
   /// eta_min, eta_max and ft_rms are within 1.3e-9 of their H = 128 values at every point and
@@ -182,7 +188,10 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   // Fills the q, q' and force samples, and the force Jacobians' samples when asked. With
   // damping_apart, where every gap is positive and the model declares its closed-contact
   // damping, it samples q alone and the force without damping (v = 0), and returns true: the
-  // caller adds the damping in the frequency domain.
+  // caller adds the damping in the frequency domain. So it does where a contact opens, for a
+  // model whose damping acts only in contact (clamped_damping_): Work::clamped then holds q
+  // clamped where the gap closes, whose derivative times the damping is the damping force, and
+  // Work::clamped_now is set.
   bool Sample(const Vector& u, double omega, bool with_jacobians, bool damping_apart = false) const;
   // Fills the q samples only.
   void SamplePositions(const Vector& u) const;
@@ -219,6 +228,11 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   // Oscillator::ClosedContactDamping declared (and gaps affine). The matrix itself is asked
   // for at each evaluation: solvers change a model's damping under it (fold loci in zeta).
   bool closed_damping_ = false;
+  // With closed_damping_, one gap and DampingOnlyInContact: the q where that gap closes, and
+  // the side (+1: q above it) in contact.
+  bool clamped_damping_ = false;
+  double contact_position_ = 0.0;
+  int contact_side_ = 0;
   std::map<int, std::unique_ptr<RealFft>> ffts_;  // one per N used; planned outside Evaluate
   // Exponents by exact (u, lambda): a point's monitors and its reported multipliers would
   // otherwise solve the same Hill problem twice. (The model must not change under it: the
