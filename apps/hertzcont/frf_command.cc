@@ -62,7 +62,7 @@ NotConverged RunFailed(const FrequencyResponse& r, bool shooting, const std::str
   return NotConverged(message);
 }
 
-// Harmonic balance of the switched force converges only algebraically in H: say so whenever
+// Harmonic balance converges only algebraically in H where the contact opens: say so whenever
 // a result loses contact, with the largest truncation estimate among those orbits.
 // Over the orbits reported: the points and folds of a curve (frf), or its folds alone (jumps,
 // whose path to them is not printed and runs at a looser tolerance; a grazing orbit only
@@ -425,8 +425,8 @@ class FrfCommand final : public ResponseCommandBase {
   // Warnings (over the points and folds); for a branch that turned back to its start and whose
   // other branch could not be traced, that; and, for a branch that left the window within a
   // step of its last point but whose corrector did not converge on the bound itself, that it
-  // ends short of it (harmonic balance's Newton steps can cycle on the switched force deep in
-  // contact loss: sigma = 0.4, zeta = 0.02 from 1.2 ends at 0.7022 of [0.7, 1.2]).
+  // ends short of it (with --sampled-damping harmonic balance finds no orbit in narrow windows
+  // deep in contact loss: sigma = 0.4, zeta = 0.02 from 1.2 ends at 0.7022 of [0.7, 1.2]).
   std::vector<std::string> BranchWarnings(const FrequencyResponse& r,
                                           const std::string& method) const {
     std::vector<std::string> warnings = Warnings(r, /*events_only=*/false, method);

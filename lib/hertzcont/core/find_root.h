@@ -24,7 +24,8 @@ bool FindRoot(G&& g, double a, double ga, double b, double gb, double tolerance,
               double* bracket, double value_tolerance, X&& may_extrapolate, bool* extrapolated,
               double first_estimate = NAN) {
   *extrapolated = false;
-  // Harmonic balance's branch at the paper's rig's jump-down fold (contact loss, H = 123) is
+  // Harmonic balance's branch at the paper's rig's jump-down fold (contact loss, H = 123, with
+  // the switched damping force sampled: clamped_contact_damping = false) is
   // cut twice by the same hyperplanes: its correctors land on either sheet, and the tangent's
   // lambda component jumped between +1.2e-4 and -1.0e-4 across a final bracket of 4.5e-10,
   // 2.5e6 times the segment's mean slope (0.095) times the bracket at the nearer end. At a

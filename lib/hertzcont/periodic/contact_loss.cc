@@ -385,8 +385,8 @@ FoldLocus TraceFoldLocus(const LocusParameter& parameter, double lo, double hi,
       FoldSystem system(family, fold.point.tangent.head(n), z0, lambda0);
       ContinuationOptions c = TwoParameterSettings(options, lo, hi, direction);
       if (direction == toward_cusp) c.stop_after_folds = 1;
-      // The locus ends where the fold orbit starts to lose contact. Harmonic balance of the
-      // switched force converges too slowly in H to go on; shooting could, but beyond grazing
+      // The locus ends where the fold orbit starts to lose contact. Harmonic balance
+      // converges only algebraically in H beyond; shooting could go on, but beyond grazing
       // the condition det(monodromy - I) = 0 is met at branch points as well as at folds, and
       // a CVODE stepped-sine scan at sigma = 0.018, zeta = 0.005 jumps at omega = 0.785 where
       // shooting's "fold locus" says 0.69: that part is not validated, so it is not traced.

@@ -433,8 +433,8 @@ FrequencyResponse FrequencyResponseOf(const Oscillator& model, const HarmonicLoa
     FrequencyResponse traced = trace(shooting_options);
     bool ramped = false;
     if (traced.summary.termination == ContinuationTermination::kInitialPointFailed) {
-      // Harmonic balance's ramp first (much the faster); where it fails (contact loss, where
-      // its switched force converges slowly in H), shooting's own.
+      // Harmonic balance's ramp first (much the faster); where it fails (deep in contact
+      // loss, where it converges slowly in H), shooting's own.
       HarmonicBalance start(model, load, options.harmonic_balance);
       Vector u;
       if (HarmonicBalanceRampStart(model, at_start, q_static, options, &start, &u)) {

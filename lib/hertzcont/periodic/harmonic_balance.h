@@ -28,8 +28,9 @@ struct HarmonicBalanceOptions {
   /// estimate of 8.7e-10 was 9.1e-9 off in eta_min (H = 128 reference). From H = 6 up the
   /// errors stayed below the estimate there (max 1.9e-10 along that curve).
   int min_harmonics{6};
-  /// nor above: with contact loss the switched force converges only algebraically in H, and
-  /// a dense Newton step costs O(H^3) (shooting is the method of record there).
+  /// nor above: an orbit that loses contact converges only algebraically in H (the damping
+  /// force switches off in flight), and a dense Newton step costs O(H^3) (shooting is the
+  /// method of record there).
   int max_harmonics{128};
   /// Time samples N: the smallest power of two >= samples_per_harmonic * H (and >= 16). The
   /// 3/2-power force is not polynomial, so some aliasing is unavoidable; 4 per harmonic keeps

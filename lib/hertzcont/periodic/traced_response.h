@@ -25,7 +25,7 @@ struct TracedResponse {
 };
 
 /// HertzFrequencyResponse with `options`; where harmonic balance stalls on an orbit that
-/// loses contact (its switched force converges only algebraically in H), or finds no start
+/// loses contact (it converges only algebraically in H there), or finds no start
 /// at all, and fall_back is true, the curve is traced again by shooting (exact there, without
 /// harmonic balance's fold refinement) and the note says so. Throws std::invalid_argument on
 /// bad input; a failure is in response.summary.
