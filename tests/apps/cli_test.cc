@@ -383,8 +383,8 @@ TEST(Cli, ContactLossInAWindowAwayFromThePeakSaysWhereSigmaStarLies) {
 
 TEST(Cli, AFoldLocusInContactLossByHarmonicBalanceSaysWhatToDo) {
   // The rig's zeta = 0.0086: sigma_star ~ 0.023, and from sigma = 0.05 the orbits impact.
-  // Harmonic balance traces the locus's start from 0.1 to 1 up to sigma = 0.6 at omega_min,
-  // where its Newton fails (the orbit flies for most of the period).
+  // From 0.1 to 1 harmonic balance's search fails before its locus starts (Newton does not
+  // converge at lambda = 0.6, the orbits deep in contact loss).
   const Result in_sigma = RunCli("jumps --sigma-min 0.1 --sigma-max 1");
   EXPECT_EQ(in_sigma.status, 3) << in_sigma.err;
   EXPECT_NE(in_sigma.err.find("use --method shooting"), std::string::npos) << in_sigma.err;

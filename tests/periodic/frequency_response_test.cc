@@ -603,7 +603,7 @@ TEST(FrequencyResponse, AStartInContactLossIsReachedByRaisingTheForcingByShootin
   // shooting's Newton from the linear response fails, and so does harmonic balance's ramp of
   // the forcing with the switched damping force sampled (clamped_contact_damping = false);
   // shooting's own ramp reaches it. Harmonic balance's ramp with the clamped damping reaches it
-  // too, the same orbit.
+  // too, the same orbit (eta_min measured 1.6e-6 from shooting's, at H = 128, the cap: 1e-5).
   const double sigma = 0.5, zeta = 0.05, omega = 0.8;
   FrequencyResponseOptions options;
   options.method = PeriodicMethod::kShooting;
