@@ -1,6 +1,6 @@
 // bench_shooting: the benchmark curve (sigma = 0.013, zeta = 0.005, omega in [0.85, 1.1]) by
-// shooting against harmonic balance in the same run (no stability in either), and a whole
-// impacting curve by shooting. Quote medians.
+// shooting against harmonic balance in the same run (no stability in either), a whole
+// impacting curve by shooting, and a bouncing branch by both. Quote medians.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -57,6 +57,48 @@ void BM_ImpactingCurveByShooting(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(check.points.size());
 }
 BENCHMARK(BM_ImpactingCurveByShooting)->Unit(benchmark::kMillisecond);
+
+// Through contact loss: the branch from omega = 0.6 at sigma = 0.2, zeta = 0.02 bounces
+// (eta_min down to -6.5) on its way up to 2.5. Harmonic balance follows it since its damping
+// is the clamped eta's derivative (it had stalled, and frf fell back to shooting): each
+// method's curve, checked against the other's fold and grazing point (tests:
+// TraceFrequencyResponse.ClampedDampingTracesTheBouncingBranchAsShootingDoes).
+FrequencyResponseOptions BouncingOptions(PeriodicMethod method) {
+  FrequencyResponseOptions o = Options(method);
+  o.omega_min = 0.6;
+  o.omega_max = 2.5;
+  o.continuation.max_step = 0.1;  // frf's
+  return o;
+}
+
+void RunBouncing(benchmark::State& state, PeriodicMethod method) {
+  const FrequencyResponse check = HertzFrequencyResponse(0.2, 0.02, BouncingOptions(method));
+  const PeriodicMethod other_method = method == PeriodicMethod::kShooting
+                                          ? PeriodicMethod::kHarmonicBalance
+                                          : PeriodicMethod::kShooting;
+  const FrequencyResponse other = HertzFrequencyResponse(0.2, 0.02, BouncingOptions(other_method));
+  if (!check.ok() || !other.ok() || check.folds.size() != 1 || other.folds.size() != 1 ||
+      check.grazing.size() != 1 || other.grazing.size() != 1 ||
+      std::abs(check.folds[0].omega - other.folds[0].omega) > 1e-9 ||
+      std::abs(check.grazing[0].omega - other.grazing[0].omega) > 1e-9) {
+    state.SkipWithError("the two methods' curves disagree");
+  }
+  const FrequencyResponseOptions options = BouncingOptions(method);
+  for (auto _ : state) {
+    FrequencyResponse r = HertzFrequencyResponse(0.2, 0.02, options);
+    benchmark::DoNotOptimize(r.folds.data());
+  }
+  state.counters["points"] = static_cast<double>(check.points.size());
+}
+
+void BM_BouncingBranchByHarmonicBalance(benchmark::State& state) {
+  RunBouncing(state, PeriodicMethod::kHarmonicBalance);
+}
+void BM_BouncingBranchByShooting(benchmark::State& state) {
+  RunBouncing(state, PeriodicMethod::kShooting);
+}
+BENCHMARK(BM_BouncingBranchByHarmonicBalance)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BouncingBranchByShooting)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace hertzcont
