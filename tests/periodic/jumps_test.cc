@@ -8,6 +8,18 @@
 namespace hertzcont {
 namespace {
 
+// A plain harmonic balance curve up from omega_min, to its first fold: a jump up found
+// independently of the jumps search.
+FrequencyResponse FirstFoldFromBelow(double sigma, double zeta, double omega_min,
+                                     double omega_max) {
+  FrequencyResponseOptions from_below;
+  from_below.omega_min = omega_min;
+  from_below.omega_max = omega_max;
+  from_below.stability = false;
+  from_below.continuation.stop_after_folds = 1;
+  return HertzFrequencyResponse(sigma, zeta, from_below);
+}
+
 TEST(JumpsOptions, DefaultsAreValid) {
   std::string why;
   EXPECT_TRUE(JumpsOptions{}.IsValid(&why)) << why;
@@ -74,12 +86,7 @@ TEST(HertzJumps, AResonanceThatBouncesPastOmegaMinHasItsJumpUpOnly) {
   EXPECT_NE(jumps.note.find("its jump down lies below omega_min"), std::string::npos) << jumps.note;
   ASSERT_EQ(jumps.response.folds.size(), 1u);
   EXPECT_EQ(jumps.response.folds[0].jump, "up");
-  FrequencyResponseOptions from_below;
-  from_below.omega_min = 0.55;
-  from_below.omega_max = 1.0;
-  from_below.stability = false;
-  from_below.continuation.stop_after_folds = 1;
-  const FrequencyResponse below = HertzFrequencyResponse(0.2, 0.005, from_below);
+  const FrequencyResponse below = FirstFoldFromBelow(0.2, 0.005, 0.55, 1.0);
   ASSERT_EQ(below.folds.size(), 1u) << below.BriefReport();
   EXPECT_NEAR(jumps.response.folds[0].omega, below.folds[0].omega, 1e-8);
   EXPECT_GT(jumps.response.folds[0].orbit.eta_min, -1.5);
@@ -99,6 +106,32 @@ TEST(HertzJumps, AResonanceThatBouncesPastOmegaMinHasItsJumpUpOnly) {
   EXPECT_TRUE(stalled.note.empty()) << stalled.note;
   ASSERT_FALSE(stalled.response.points.empty());
   EXPECT_TRUE(stalled.response.points.back().contact_loss);
+}
+
+TEST(HertzJumps, ADeepImpactingJumpDownIsFollowedByTheResonancesJumpUp) {
+  // sigma = 0.018, zeta = 0.005: the jump down lies deep in contact loss (0.708, eta_min =
+  // -4.65). With its path at 100 times the tolerance, where the contact is open as elsewhere,
+  // harmonic balance's branch had folded a second time 1.0e-4 above it (the truncation's
+  // artefact: shooting's branch runs on), and that fold was reported as the jump up. The path
+  // keeps the full tolerance where the contact opens: the jump up is the resonance's, in
+  // contact, the first fold of a plain harmonic balance curve from below (measured equal to
+  // 12 digits); the jump down is refined by shooting (as `jumps` asks).
+  JumpsOptions options;
+  options.response.refine_folds_by_shooting = true;
+  const Jumps jumps = HertzJumps(0.018, 0.005, options);
+  ASSERT_TRUE(jumps.ok()) << jumps.BriefReport();
+  EXPECT_EQ(jumps.method, PeriodicMethod::kHarmonicBalance);
+  ASSERT_EQ(jumps.response.folds.size(), 2u);
+  const ResponseEvent& down = jumps.response.folds[0];
+  const ResponseEvent& up = jumps.response.folds[1];
+  EXPECT_EQ(down.jump, "down");
+  EXPECT_EQ(down.refined_by, "shooting");
+  EXPECT_LT(down.orbit.eta_min, -4.0);
+  EXPECT_EQ(up.jump, "up");
+  EXPECT_GT(up.orbit.eta_min, -1.5);
+  const FrequencyResponse below = FirstFoldFromBelow(0.018, 0.005, 0.95, 1.05);
+  ASSERT_EQ(below.folds.size(), 1u) << below.BriefReport();
+  EXPECT_NEAR(up.omega, below.folds[0].omega, 1e-8);
 }
 
 }  // namespace

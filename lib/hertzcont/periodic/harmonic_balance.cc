@@ -1114,9 +1114,14 @@ int HarmonicBalance::AdaptedHarmonics(const Vector& u, AdaptPurpose purpose) con
   // An event point is refined like a branch point but never coarsened (it may be the hardest
   // orbit of its segment, and it is located on the segment's discretisation).
   const bool event = purpose == AdaptPurpose::kEventPoint;
-  const double tolerance = event || options_.path_truncation_tolerance == 0.0
-                               ? options_.truncation_tolerance
-                               : options_.path_truncation_tolerance;
+  // Nor where the contact opens: the estimate (the first omitted harmonic) understates an
+  // algebraic tail, and at the looser path tolerance harmonic balance's branch at sigma =
+  // 0.018, zeta = 0.005 folded twice within 1.7e-4 deep in contact loss (eta_min = -4.64),
+  // where the exact branch folds once: jumps reported the second fold as its jump up.
+  const bool loose =
+      !event && options_.path_truncation_tolerance != 0.0 && !(clamped_damping_ && MinGap(u) < 0.0);
+  const double tolerance =
+      loose ? options_.path_truncation_tolerance : options_.truncation_tolerance;
   int target = harmonics_;
   if (estimate > tolerance) {
     const int extra = rho < 1.0 ? static_cast<int>(std::ceil(std::log(tolerance / estimate) / std::log(rho)))
