@@ -138,6 +138,7 @@ TEST(Cli, BadInputExitsTwoWithOneLineNamingTheValue) {
       {"floquet --omega 0.95 --method hb", "--method = hb"},
       {"floquet --omega 0.95 --harmonics 20", "--harmonics: floquet solves by shooting"},
       {"floquet --omega 0.95 --fixed-harmonics", "--fixed-harmonics: floquet solves by shooting"},
+      {"floquet --omega 0.95 --sampled-damping", "--sampled-damping: floquet solves by shooting"},
       {"floquet --omega 1.6 --omega-max 1.5", "--omega-max = 1.5"},
       {"floquet --omega 0.97 --omega-min 0.98", "--omega-min = 0.98"},
       {"", "subcommand"},
