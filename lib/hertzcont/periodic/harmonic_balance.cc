@@ -1118,8 +1118,15 @@ int HarmonicBalance::AdaptedHarmonics(const Vector& u, AdaptPurpose purpose) con
   // algebraic tail, and at the looser path tolerance harmonic balance's branch at sigma =
   // 0.018, zeta = 0.005 folded twice within 1.7e-4 deep in contact loss (eta_min = -4.64),
   // where the exact branch folds once: jumps reported the second fold as its jump up.
-  const bool loose =
-      !event && options_.path_truncation_tolerance != 0.0 && !(clamped_damping_ && MinGap(u) < 0.0);
+  // (The series' amplitudes summed bound its swing: within that of the mean no orbit opens, and
+  // the least gap's Newton is saved at most points.)
+  const auto opens = [&] {
+    if (!clamped_damping_) return false;
+    double swing = 0.0;
+    for (int k = 1; k <= harmonics_; ++k) swing += std::sqrt(u[A(k)] * u[A(k)] + u[B(k)] * u[B(k)]);
+    return contact_side_ * (u[0] - contact_position_) <= swing && MinGap(u) < 0.0;
+  };
+  const bool loose = !event && options_.path_truncation_tolerance != 0.0 && !opens();
   const double tolerance =
       loose ? options_.path_truncation_tolerance : options_.truncation_tolerance;
   int target = harmonics_;

@@ -13,9 +13,10 @@ struct JumpsOptions {
   double omega_min{0.2};
   /// The curve's options. Their omega_min, omega_max, from_above, stop_after_two_folds and
   /// stability are HertzJumps' own; the path between the folds runs at 100 times
-  /// harmonic_balance.truncation_tolerance (at most 1e-3), each fold refined to it. (`jumps`
-  /// also sets refine_folds_by_shooting, unless --no-refine: a fold whose orbit loses
-  /// contact is then shooting's, exact, instead of harmonic balance's, off by ~1e-4.)
+  /// harmonic_balance.truncation_tolerance (at most 1e-3; at it where the contact opens), each
+  /// fold refined to it. (`jumps` also sets refine_folds_by_shooting, unless --no-refine: a
+  /// fold whose orbit loses contact is then shooting's, exact, instead of harmonic balance's,
+  /// off by 1e-8 to 1e-5, more deep in contact loss.)
   FrequencyResponseOptions response{};
   /// Trace again by shooting where harmonic balance stalls in contact loss
   /// (TraceFrequencyResponse).
