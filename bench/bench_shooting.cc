@@ -72,7 +72,8 @@ FrequencyResponseOptions BouncingOptions(PeriodicMethod method) {
 }
 
 void RunBouncing(benchmark::State& state, PeriodicMethod method) {
-  const FrequencyResponse check = HertzFrequencyResponse(0.2, 0.02, BouncingOptions(method));
+  const FrequencyResponseOptions options = BouncingOptions(method);
+  const FrequencyResponse check = HertzFrequencyResponse(0.2, 0.02, options);
   const PeriodicMethod other_method = method == PeriodicMethod::kShooting
                                           ? PeriodicMethod::kHarmonicBalance
                                           : PeriodicMethod::kShooting;
@@ -83,7 +84,6 @@ void RunBouncing(benchmark::State& state, PeriodicMethod method) {
       std::abs(check.grazing[0].omega - other.grazing[0].omega) > 1e-9) {
     state.SkipWithError("the two methods' curves disagree");
   }
-  const FrequencyResponseOptions options = BouncingOptions(method);
   for (auto _ : state) {
     FrequencyResponse r = HertzFrequencyResponse(0.2, 0.02, options);
     benchmark::DoNotOptimize(r.folds.data());

@@ -366,7 +366,7 @@ bool HarmonicBalance::EvaluateParts(const Vector& u, double omega, double scale,
   // The damping taken apart (Sample): C D u, times omega, with D (a_k, b_k) = (k b_k, -k a_k);
   // where a contact opens, C D of the clamped q's projection.
   const bool clamped = damping_apart && w.clamped_now;
-  if (clamped) {
+  if (clamped && (residual != nullptr || d_omega != nullptr)) {  // the Jacobian reads V alone
     RowIntoSamples(w.clamped, 0, real);
     project(w.clamped_harmonics.data());
   }
