@@ -246,7 +246,8 @@ bool RefinedNullVector(const ContinuationProblem& problem, Workspace& ws, const 
 // The tangent at a point y just corrected on the hyperplane with normal `border`, to about
 // `tolerance`: the held factorisation's null vector when the iterate has moved less than that
 // from where it was made; else that null vector refined at y, where that is cheaper than a
-// factorisation (many unknowns, or a short drift: the refinement then contracts fast);
+// factorisation (many unknowns, or a short drift: the refinement then contracts fast; not a
+// decoupled factorisation from far off, which contracts slowly);
 // else a fresh factorisation at y. The orientation then reads the held factorisation's
 // determinant, whose sign changes only at a branch point between the two; a branch point's
 // location, which reads its magnitude, asks for a factorisation at y (determinant_at_y), and
@@ -261,6 +262,12 @@ bool UnorientedTangentAfterCorrection(const ContinuationProblem& problem, Worksp
   // of 62, the same time within noise.
   constexpr int kRefineFrom = 29;
   constexpr double kShortDrift = 1e-4;
+  // A decoupled factorisation held from further than this (the corrector's first step, made at
+  // the predictor) refines by about 0.17 a step at a drift of 1e-2: seven steps to the
+  // points' 1e-6. Decoupled again at y, a factorisation costs less than the four steps it
+  // saves (its own refinement contracts by 0.003-0.03). -2.5 % instructions on the benchmark
+  // curve, -1.2 % on eighteen others, the same folds to 13 digits (docs/performance.md).
+  constexpr double kLongDrift = 3e-3;
   // The held factorisation's null vector as it is, when its error (about the drift) also
   // stays below a thousandth of its lambda component, whose sign marks folds.
   const bool approximate = ws.factored && ws.lu.approximate();
@@ -279,7 +286,7 @@ bool UnorientedTangentAfterCorrection(const ContinuationProblem& problem, Worksp
     return true;
   }
   evaluated = false;
-  if (!determinant_at_y && ws.factored &&
+  if (!determinant_at_y && ws.factored && !(approximate && ws.drift > kLongDrift) &&
       (approximate || ws.n >= kRefineFrom || ws.drift <= kShortDrift) &&
       RefinedNullVector(problem, ws, y, tolerance, t, &evaluated)) {
     return true;
