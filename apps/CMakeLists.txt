@@ -19,7 +19,7 @@ if(HERTZCONT_STATIC_CLI AND NOT HERTZCONT_SANITIZE)
   # interface.
   set(HERTZCONT_CLI_ARCHIVES)
   set(HERTZCONT_CLI_STATIC ON)
-  foreach(name sundials_cvode sundials_nvecserial sundials_sunlinsoldense sundials_sunmatrixdense
+  foreach(name sundials_cvodes sundials_nvecserial sundials_sunlinsoldense sundials_sunmatrixdense
           fftw3 c)
     find_library(HERTZCONT_ARCHIVE_${name} NAMES lib${name}.a)
     if(HERTZCONT_ARCHIVE_${name})

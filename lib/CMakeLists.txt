@@ -2,6 +2,7 @@ add_library(hertzcont
   hertzcont/core/check.cc
   hertzcont/core/small_lu.cc
   hertzcont/core/bordered_lu.cc
+  hertzcont/core/quadrature.cc
   hertzcont/model/oscillator.cc
   hertzcont/model/hertz_contact.cc
   hertzcont/model/duffing_oscillator.cc
@@ -60,7 +61,7 @@ target_include_directories(hertzcont PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(hertzcont
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
+  PRIVATE SUNDIALS::cvodes SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
           PkgConfig::FFTW3 $<BUILD_INTERFACE:hertzcont_warnings>)
 target_compile_features(hertzcont PUBLIC cxx_std_20)
 

@@ -138,6 +138,37 @@ TEST(MultipleShooting, BenchmarkCurveHasTheReferenceFolds) {
   EXPECT_EQ(r.points.front().harmonics.size(), 2);  // reported by the section's state
 }
 
+// The impacting orbit by shooting at rtol 1e-13, analysed (its summary not converged if
+// shooting failed).
+PeriodicResponse ImpactingOrbitByShooting(const HertzContact& model) {
+  Vector x0 = ImpactingOrbitState(model);
+  const Shooting shooting(model, HertzContact::Load(0.5, 0.8), Tight());
+  if (!x0.allFinite() || !SolveAtFixedLambda(shooting, 0.8, &x0)) return PeriodicResponse{};
+  return shooting.Analyse(x0, 0.8);
+}
+
+// The impacting orbit by harmonic balance at fixed H (omega = 0.8), Newton from shooting's
+// orbit `exact` (its harmonics), summarised.
+OrbitSummary ImpactingOrbitByHarmonicBalance(const HertzContact& model,
+                                             const PeriodicResponse& exact, int harmonics) {
+  HarmonicBalanceOptions h;
+  h.harmonics = harmonics;
+  h.max_harmonics = std::max(128, harmonics);
+  h.adaptive = false;
+  h.hill_harmonics = 0;
+  h.samples_per_harmonic = 8;
+  const HarmonicBalance hb(model, HertzContact::Load(0.5, 0.0), h);
+  Vector u = Vector::Zero(hb.num_unknowns());
+  const Harmonics& c = exact.q0_harmonics;
+  u[0] = c.mean;
+  for (int k = 1; k <= std::min(harmonics, c.num_harmonics()); ++k) {
+    u[2 * k - 1] = c.cosine[static_cast<size_t>(k - 1)];
+    u[2 * k] = c.sine[static_cast<size_t>(k - 1)];
+  }
+  EXPECT_TRUE(SolveAtFixedLambda(hb, 0.8, &u)) << harmonics;
+  return hb.Summarize(u, 0.8);
+}
+
 TEST(Shooting, ImpactingOrbitMatchesALongCvodeRun) {
   // Newton on the period map from a rough guess against the steady state CVODE reaches by
   // integrating hundreds of periods (tolerance 1e-10): they must agree to 1e-8.
@@ -196,28 +227,10 @@ TEST(Shooting, HarmonicBalanceConvergesOnlyAlgebraicallyOnAnImpactingOrbit) {
   // errors at 1.8e-3 (32) and 1.1e-4 (256), an order of 1.35; the clamped eta's derivative
   // (HarmonicBalance: DampingOnlyInContact) is continuous.
   const HertzContact model(0.05);
-  Vector x0 = ImpactingOrbitState(model);
-  ASSERT_TRUE(x0.allFinite());
-  const Shooting shooting(model, HertzContact::Load(0.5, 0.8), Tight());
-  ASSERT_TRUE(SolveAtFixedLambda(shooting, 0.8, &x0));
-  const PeriodicResponse exact = shooting.Analyse(x0, 0.8);
+  const PeriodicResponse exact = ImpactingOrbitByShooting(model);
+  ASSERT_TRUE(exact.summary.converged());
   const auto error_at = [&](int harmonics) {
-    HarmonicBalanceOptions h;
-    h.harmonics = harmonics;
-    h.max_harmonics = std::max(128, harmonics);
-    h.adaptive = false;
-    h.hill_harmonics = 0;
-    h.samples_per_harmonic = 8;
-    const HarmonicBalance hb(model, HertzContact::Load(0.5, 0.0), h);
-    Vector u = Vector::Zero(hb.num_unknowns());
-    const Harmonics& c = exact.q0_harmonics;
-    u[0] = c.mean;
-    for (int k = 1; k <= std::min(harmonics, c.num_harmonics()); ++k) {
-      u[2 * k - 1] = c.cosine[static_cast<size_t>(k - 1)];
-      u[2 * k] = c.sine[static_cast<size_t>(k - 1)];
-    }
-    EXPECT_TRUE(SolveAtFixedLambda(hb, 0.8, &u)) << harmonics;
-    const OrbitSummary s = hb.Summarize(u, 0.8);
+    const OrbitSummary s = ImpactingOrbitByHarmonicBalance(model, exact, harmonics);
     return std::max(std::abs(s.eta_min - exact.q0_min), std::abs(s.eta_max - exact.q0_max));
   };
   const double coarse = error_at(32), fine = error_at(256);
@@ -228,6 +241,36 @@ TEST(Shooting, HarmonicBalanceConvergesOnlyAlgebraicallyOnAnImpactingOrbit) {
   EXPECT_LT(order, 4.0);
   EXPECT_LT(fine, 1e-6);
   EXPECT_GT(fine, 1e-9);  // far from the 1e-8 of smooth orbits at H ~ 20
+}
+
+TEST(Shooting, ContactLoadOfAnImpactingOrbitIsIntegratedAcrossItsSwitches) {
+  // The load jumps at each switch (the damping force 2 zeta eta' at impact, zero in flight):
+  // the uniform samples' mean and rms are only O(1/N) accurate there. Both methods integrate
+  // the load piecewise between the switches instead. Checked against a conserved quantity
+  // (the load's mean is the static load, 1, on any periodic orbit) and against each other.
+  const HertzContact model(0.05);
+  const PeriodicResponse exact = ImpactingOrbitByShooting(model);
+  ASSERT_TRUE(exact.summary.converged());
+  ASSERT_FALSE(exact.switches.empty());
+  double sampled_mean = 0.0;
+  for (double f : exact.force0) sampled_mean += f;
+  sampled_mean /= static_cast<double>(exact.force0.size());
+  // Measured: 5e-12 off (the integrator's rtol 1e-13), against the 256 samples' 5.8e-4.
+  EXPECT_NEAR(exact.force_harmonics.mean, 1.0, 1e-9);
+  EXPECT_GT(std::abs(sampled_mean - 1.0), 1e-4);  // what the samples alone would give
+  // Harmonic balance's load converges to shooting's as its orbit does (algebraically, test
+  // above): ft_rms off by 1.8e-6, 9.7e-7, 1.3e-7 and 2.6e-9 at H = 32, 64, 128 and 256, its
+  // mean by 6.9e-7 ... 9e-10. Before, both summed uniform samples, and their ft_rms stayed
+  // 2e-5 apart on an impacting orbit of sigma = 0.018, zeta = 0.005 whatever H.
+  const OrbitSummary coarse = ImpactingOrbitByHarmonicBalance(model, exact, 32);
+  const OrbitSummary fine = ImpactingOrbitByHarmonicBalance(model, exact, 256);
+  const double coarse_error = std::abs(coarse.ft_rms - exact.force_harmonics.rms_fluctuation);
+  const double fine_error = std::abs(fine.ft_rms - exact.force_harmonics.rms_fluctuation);
+  std::printf("HB's ft_rms on an impacting orbit: error %.2e at H = 32, %.2e at H = 256\n",
+              coarse_error, fine_error);
+  EXPECT_LT(fine_error, 2e-8);
+  EXPECT_GT(coarse_error, 100.0 * fine_error);
+  EXPECT_NEAR(fine.mean_load, 1.0, 1e-8);
 }
 
 TEST(Shooting, FoldsAndMultipliersAgreeWithHarmonicBalance) {

@@ -15,6 +15,9 @@ struct IntegratorOptions {
   /// Variational flows of power-law models (the Hertz contact) by Taylor series where they
   /// suit, CVODE elsewhere (ode/taylor_flow.h); false: CVODE throughout.
   bool taylor_series{true};
+  /// Integrate the load f[0] and its square along the solution (TimeIntegrator::LoadIntegral):
+  /// exact across contact switches, where uniform samples of the load are only O(1/N).
+  bool load_integrals{false};
 
   bool IsValid(std::string* why) const;
 };

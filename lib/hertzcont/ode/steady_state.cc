@@ -130,7 +130,9 @@ PeriodicResponse AnalysePeriod(const Oscillator& model, const HarmonicLoad& load
                                const OscillatorState& start, const SteadyStateOptions& options) {
   PeriodicResponse r = NewResponse(load, options, "AnalysePeriod");
   SteadyStateSummary& summary = r.summary;
-  TimeIntegrator integrator(model, load, options.integrator);
+  IntegratorOptions with_load = options.integrator;
+  with_load.load_integrals = true;
+  TimeIntegrator integrator(model, load, with_load);
   integrator.Reset(start.tau, start.q, start.v);
   const auto finish = [&](SteadyStateTermination t) {
     summary.termination = t;
@@ -171,6 +173,18 @@ PeriodicResponse AnalysePeriod(const Oscillator& model, const HarmonicLoad& load
   const HarmonicAnalyzer analyzer(n);
   r.q0_harmonics = analyzer.Analyze(r.q0, options.num_harmonics);
   r.force_harmonics = analyzer.Analyze(r.force0, options.num_harmonics);
+  if (!r.switches.empty()) {
+    // The uniform samples' mean is spectrally accurate for a smooth load, but the damping
+    // force's jump at a switch (2 zeta eta' at impact) and the load's start like
+    // (tau - tau_switch)^(3/2) leave it O(1/N) there: 3e-5 in ft_rms with 256 samples on an
+    // impacting orbit of sigma = 0.018, zeta = 0.005, and 5.8e-4 in the mean load at
+    // sigma = 0.5, zeta = 0.05, omega = 0.8. The integrator's quadratures are exact across
+    // the switches.
+    const double mean = integrator.LoadIntegral(1) / r.period;
+    const double mean_square = integrator.LoadIntegral(2) / r.period;
+    r.force_harmonics.mean = mean;
+    r.force_harmonics.rms_fluctuation = std::sqrt(std::max(mean_square - mean * mean, 0.0));
+  }
 
   // Extrema: from the sample before the extreme sample, integrate to where q0' changes sign.
   const auto locate = [&](int k, int direction, double* tau) {

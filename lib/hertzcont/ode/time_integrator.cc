@@ -51,6 +51,12 @@ struct TimeIntegrator::Impl {
   Matrix df_dq, df_dv, gap_gradient;
   std::vector<int> root_direction;
   std::vector<int> roots_found;
+  // The load integrals (options.load_integrals): CVODES' quadratures of f[0] and f[0]^2 since
+  // its last (re)start, as last read, and what the runs before it had accumulated.
+  N_Vector quadrature{nullptr};
+  bool quadrature_initialised{false};
+  double segment_integrals[2]{0.0, 0.0};
+  double accumulated_integrals[2]{0.0, 0.0};
 
   Impl(const Oscillator& m, const HarmonicLoad& l, const IntegratorOptions& o)
       : model(m), load(l), options(o), n(m.num_dofs()), num_contacts(m.num_contacts()) {}
@@ -78,6 +84,20 @@ struct TimeIntegrator::Impl {
         if (!std::isfinite(out[self->n + i])) return 1;  // recoverable: CVODE retries smaller
       }
       return 0;
+    } catch (...) {
+      return -1;
+    }
+  }
+
+  static int LoadRhs(sunrealtype /*t*/, N_Vector y_vec, N_Vector out_vec, void* user_data) {
+    auto* self = static_cast<Impl*>(user_data);
+    try {
+      self->LoadState(N_VGetArrayPointer(y_vec));
+      self->model.Force(self->q, self->v, self->state.contacts, &self->f, nullptr, nullptr);
+      double* out = N_VGetArrayPointer(out_vec);
+      out[0] = self->f[0];
+      out[1] = self->f[0] * self->f[0];
+      return std::isfinite(out[1]) ? 0 : 1;
     } catch (...) {
       return -1;
     }
@@ -140,6 +160,7 @@ struct TimeIntegrator::Impl {
     acceleration.resize(n);
     root_direction.assign(static_cast<size_t>(num_contacts + 1), 0);
     roots_found.assign(static_cast<size_t>(num_contacts + 1), 0);
+    if (options.load_integrals) quadrature = handle->quadrature();
   }
 
   // (Re)starts CVODE at the current state: needed after every switch, since the vector field
@@ -170,6 +191,22 @@ struct TimeIntegrator::Impl {
       Check(CVodeReInit(cvode, state.tau, y), "CVodeReInit");
     }
     Check(CVodeSetMaxNumSteps(cvode, options.max_steps), "CVodeSetMaxNumSteps");
+    if (options.load_integrals) {
+      // The quadratures restart from zero with CVODE; the segment before is accumulated. They
+      // stay out of the error test: the state's steps, as without them.
+      for (int k = 0; k < 2; ++k) {
+        accumulated_integrals[k] += segment_integrals[k];
+        segment_integrals[k] = 0.0;
+      }
+      N_VConst(0.0, quadrature);
+      if (!quadrature_initialised) {
+        Check(CVodeQuadInit(cvode, &Impl::LoadRhs, quadrature), "CVodeQuadInit");
+        Check(CVodeSetQuadErrCon(cvode, SUNFALSE), "CVodeSetQuadErrCon");
+        quadrature_initialised = true;
+      } else {
+        Check(CVodeQuadReInit(cvode, quadrature), "CVodeQuadReInit");
+      }
+    }
     SetRootDirections();
     cvode_ready = true;
   }
@@ -213,6 +250,16 @@ struct TimeIntegrator::Impl {
       return AdvanceStatus::kFailed;
     }
     ReadState(t);
+    if (options.load_integrals) {
+      sunrealtype t_quadrature = t;
+      if (CVodeGetQuad(cvode, &t_quadrature, quadrature) < 0) {
+        message() = "CVodeGetQuad failed";
+        return AdvanceStatus::kFailed;
+      }
+      const double* integrals = N_VGetArrayPointer(quadrature);
+      segment_integrals[0] = integrals[0];
+      segment_integrals[1] = integrals[1];
+    }
     if (flag == CV_ROOT_RETURN) {
       CVodeGetRootInfo(cvode, roots_found.data());
       for (int i = 0; i < num_contacts; ++i) {
@@ -383,6 +430,7 @@ void TimeIntegrator::Reset(double tau, const Vector& q, const Vector& v) {
   RequireArgument(q.size() == n && v.size() == n, "TimeIntegrator::Reset: state size mismatch");
   impl_->state = OscillatorState{tau, q, v, impl_->model.StateAt(q, v)};
   impl_->cvode_ready = false;
+  for (int k = 0; k < 2; ++k) impl_->segment_integrals[k] = impl_->accumulated_integrals[k] = 0.0;
   impl_->message().clear();
 }
 
@@ -414,5 +462,12 @@ long TimeIntegrator::num_steps() const {
 }
 
 const std::string& TimeIntegrator::message() const { return impl_->handle->message(); }
+
+double TimeIntegrator::LoadIntegral(int power) const {
+  RequireArgument(power == 1 || power == 2, "LoadIntegral: power must be 1 or 2");
+  if (!impl_->options.load_integrals) return NAN;
+  // In flight (Oscillator::IsForceFree) the load is zero: nothing to add.
+  return impl_->accumulated_integrals[power - 1] + impl_->segment_integrals[power - 1];
+}
 
 }  // namespace hertzcont

@@ -60,6 +60,9 @@ class TimeIntegrator {
   const OscillatorState& state() const;
   /// CVODE steps taken since construction.
   long num_steps() const;
+  /// With IntegratorOptions::load_integrals: the integral of f[0]^power (power 1 or 2) over
+  /// the solution since the last Reset(), to the integrator's accuracy; NaN without.
+  double LoadIntegral(int power) const;
   const std::string& message() const;
 
  private:

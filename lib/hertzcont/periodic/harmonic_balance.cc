@@ -9,6 +9,7 @@
 #include <span>
 
 #include "hertzcont/core/check.h"
+#include "hertzcont/core/quadrature.h"
 
 namespace hertzcont {
 namespace {
@@ -581,6 +582,35 @@ void SeriesJet(const double* c, int harmonics, double phi, double jet[3]) {
   jet[2] = d2;
 }
 
+// The series c (H harmonics) and its phase derivative at `count` phases, all at once: the
+// phases' rotations advance together, a loop over the phases the compiler vectorises
+// (SeriesJet's recurrence per phase is a serial chain; eight phases held in registers across
+// the harmonics were not vectorised, and cost twice as much). scratch: 4 count doubles.
+__attribute__((target_clones("avx2", "default"))) void SeriesAtPhases(
+    const double* __restrict c, int harmonics, const double* __restrict phi, int count,
+    double* __restrict value, double* __restrict slope, double* __restrict scratch) {
+  double* __restrict cos_step = scratch;
+  double* __restrict sin_step = scratch + count;
+  double* __restrict ck = scratch + 2 * count;
+  double* __restrict sk = scratch + 3 * count;
+  for (int j = 0; j < count; ++j) {
+    cos_step[j] = ck[j] = std::cos(phi[j]);
+    sin_step[j] = sk[j] = std::sin(phi[j]);
+    value[j] = c[0];
+    slope[j] = 0.0;
+  }
+  for (int k = 1; k <= harmonics; ++k) {
+    const double a = c[A(k)], b = c[B(k)], ka = k * a, kb = k * b;
+    for (int j = 0; j < count; ++j) {
+      value[j] += a * ck[j] + b * sk[j];
+      slope[j] += kb * ck[j] - ka * sk[j];
+      const double c_next = ck[j] * cos_step[j] - sk[j] * sin_step[j];
+      sk[j] = sk[j] * cos_step[j] + ck[j] * sin_step[j];
+      ck[j] = c_next;
+    }
+  }
+}
+
 // y <- (A^-1)^steps y, normalised after each step, for A upper Hessenberg (overwritten by its
 // factors): Gaussian elimination with pivoting between adjacent rows, O(m^2) where a general
 // LU (Eigen's complex PartialPivLU) had cost more than the eigenvectors it replaced. A pivot
@@ -816,13 +846,18 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   s.eta_min = Refine(u, 0, j_min, -1);
   s.eta_max = Refine(u, 0, j_max, +1);
   s.amp_h1 = std::hypot(u[A(1)], u[B(1)]);
-  double mean = 0.0;
-  for (int j = 0; j < samples_; ++j) mean += w.f(0, j);
-  mean /= samples_;
-  double variance = 0.0;
-  for (int j = 0; j < samples_; ++j) variance += (w.f(0, j) - mean) * (w.f(0, j) - mean);
-  s.mean_load = mean;
-  s.ft_rms = std::sqrt(variance / samples_);
+  double mean = 0.0, mean_square = 0.0;
+  if (LoadMomentsAcrossSwitches(u, omega, &mean, &mean_square)) {
+    s.mean_load = mean;
+    s.ft_rms = std::sqrt(std::max(mean_square - mean * mean, 0.0));
+  } else {
+    for (int j = 0; j < samples_; ++j) mean += w.f(0, j);
+    mean /= samples_;
+    double variance = 0.0;
+    for (int j = 0; j < samples_; ++j) variance += (w.f(0, j) - mean) * (w.f(0, j) - mean);
+    s.mean_load = mean;
+    s.ft_rms = std::sqrt(variance / samples_);
+  }
   if (affine_gaps_ && n_ == 1) {
     // One degree of freedom and gaps affine in it: each gap is least where q is least (or,
     // for a negative gradient, greatest), both just located.
@@ -836,6 +871,88 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   }
   s.truncation_estimate = TruncationEstimate(u);
   return s;
+}
+
+bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, double* mean,
+                                                double* mean_square) const {
+  // The uniform samples' mean is spectrally accurate for a smooth periodic load, but where a
+  // contact opens the load jumps (the damping force, 2 zeta eta' at impact) and starts like
+  // (phi - phi_switch)^(3/2): the samples' error is then O(1/N), 2e-5 in ft_rms at H = 128 to
+  // 512 on an impacting orbit of sigma = 0.018, zeta = 0.005, where the orbit itself had
+  // converged to 1e-8. Here the period is cut at the switches (the affine gaps' zeros, on
+  // their series) and each piece integrated by mapped Gauss-Legendre panels, a panel per
+  // period of the H-th harmonic: the series' own accuracy.
+  if (!affine_gaps_ || model_.num_contacts() == 0) return false;
+  Work& w = *work_;
+  const int m = 2 * harmonics_ + 1;
+  const double period = 2.0 * std::numbers::pi, spacing = period / samples_;
+  std::vector<double> switches;
+  for (int i = 0; i < model_.num_contacts(); ++i) {
+    w.gap_series.setZero();
+    for (int d = 0; d < n_; ++d) w.gap_series += gap_gradient_(i, d) * u.segment(d * m, m);
+    w.gap_series[0] += gap_offset_[i];
+    const auto sample_gap = [&](int j) {
+      double value = gap_offset_[i];
+      for (int d = 0; d < n_; ++d) value += gap_gradient_(i, d) * w.q(d, j);
+      return value;
+    };
+    for (int j = 0; j < samples_; ++j) {
+      const double g0 = sample_gap(j), g1 = sample_gap((j + 1) % samples_);
+      if ((g0 > 0.0) == (g1 > 0.0)) continue;
+      // Newton on the series, kept inside the samples' bracket by bisection.
+      double lo = j * spacing, hi = lo + spacing;
+      double phi = lo + spacing * g0 / (g0 - g1);
+      for (int iteration = 0; iteration < 60; ++iteration) {
+        double jet[3];
+        SeriesJet(w.gap_series.data(), harmonics_, phi, jet);
+        ((jet[0] > 0.0) == (g0 > 0.0) ? lo : hi) = phi;
+        const double step = jet[1] != 0.0 ? jet[0] / jet[1] : NAN;
+        // 1e-13 in phase moves the load's integral by (its jump)^2 x 1e-13 at most. (Tested
+        // before the bracket: an iterate on the root is also an end of it.)
+        if (std::abs(step) <= 1e-13) {
+          phi -= step;
+          break;
+        }
+        const double next = phi - step;
+        phi = next > lo && next < hi ? next : 0.5 * (lo + hi);
+      }
+      switches.push_back(phi);
+    }
+  }
+  if (switches.empty()) return false;
+  std::sort(switches.begin(), switches.end());
+  // Twelve nodes for three periods of the H-th harmonic: the rms moved by 2e-11 from ten for
+  // one on the rig's impacting orbits (ten for two: 6e-12; for four: 2.4e-9).
+  constexpr double kWavesPerPanel = 3.0;
+  static const QuadratureRule rule = GaussLegendre(12);
+  std::vector<double> phase, weight;
+  for (size_t k = 0; k < switches.size(); ++k) {
+    const double a = switches[k];
+    const double b = k + 1 < switches.size() ? switches[k + 1] : switches[0] + period;
+    if (!(b > a)) continue;
+    const int panels =
+        std::max(1, static_cast<int>(std::ceil((b - a) * harmonics_ / (kWavesPerPanel * period))));
+    AppendMappedPanels(rule, a, b, panels, &phase, &weight);
+  }
+  const Eigen::Index count = static_cast<Eigen::Index>(phase.size());
+  Matrix q(n_, count), v(n_, count), f(n_, count);
+  Vector value(count), slope(count);
+  std::vector<double> scratch(static_cast<size_t>(4 * count));
+  for (int d = 0; d < n_; ++d) {
+    SeriesAtPhases(u.data() + d * m, harmonics_, phase.data(), static_cast<int>(count),
+                   value.data(), slope.data(), scratch.data());
+    q.row(d) = value.transpose();
+    v.row(d) = omega * slope.transpose();
+  }
+  model_.NaturalForceSamples(q, v, &f, nullptr, nullptr, &w.force_scratch);
+  double sum = 0.0, sum_square = 0.0;
+  for (Eigen::Index j = 0; j < count; ++j) {
+    sum += weight[static_cast<size_t>(j)] * f(0, j);
+    sum_square += weight[static_cast<size_t>(j)] * f(0, j) * f(0, j);
+  }
+  *mean = sum / period;
+  *mean_square = sum_square / period;
+  return std::isfinite(*mean) && std::isfinite(*mean_square);
 }
 
 double HarmonicBalance::MinGap(const Vector& u) const { return MinGap(u, nullptr, nullptr); }

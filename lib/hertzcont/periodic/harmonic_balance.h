@@ -213,6 +213,10 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   double MinGap(const Vector& u) const;
   double MinGap(const Vector& u, double* phase, int* contact) const;
   double MinGapOfSamples(const Vector& u, double* phase, int* contact) const;
+  // The contact load's mean and mean square over the period, integrated piecewise between the
+  // switches where a contact opens (w.q holding u's samples); false without switches.
+  bool LoadMomentsAcrossSwitches(const Vector& u, double omega, double* mean,
+                                 double* mean_square) const;
 
   const Oscillator& model_;
   HarmonicLoad load_;

@@ -1,7 +1,7 @@
 #pragma once
 // Internal to ode/: RAII ownership of one CVODE problem (context, state vector, dense matrix
 // and linear solver, integrator memory). SUNDIALS return codes are translated here.
-#include <cvode/cvode.h>
+#include <cvodes/cvodes.h>  // CVODE with quadratures (the load integrals)
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
@@ -37,6 +37,12 @@ class CvodeHandle {
   double* data() const { return N_VGetArrayPointer(y_); }
   SUNMatrix matrix() const { return matrix_; }
   SUNLinearSolver solver() const { return solver_; }
+  /// A vector of two for the load's quadratures, made at the first request.
+  N_Vector quadrature() {
+    if (quadrature_ == nullptr) quadrature_ = N_VNew_Serial(2, context_);
+    if (quadrature_ == nullptr) throw std::runtime_error("CVODE: out of memory");
+    return quadrature_;
+  }
   /// The last message CVODE reported (its error handler is captured, never printed).
   std::string& message() { return message_; }
 
@@ -59,16 +65,19 @@ class CvodeHandle {
     if (solver_ != nullptr) SUNLinSolFree(solver_);
     if (matrix_ != nullptr) SUNMatDestroy(matrix_);
     if (y_ != nullptr) N_VDestroy(y_);
+    if (quadrature_ != nullptr) N_VDestroy(quadrature_);
     if (context_ != nullptr) SUNContext_Free(&context_);
     memory_ = nullptr;
     solver_ = nullptr;
     matrix_ = nullptr;
     y_ = nullptr;
+    quadrature_ = nullptr;
     context_ = nullptr;
   }
 
   SUNContext context_{nullptr};
   N_Vector y_{nullptr};
+  N_Vector quadrature_{nullptr};
   SUNMatrix matrix_{nullptr};
   SUNLinearSolver solver_{nullptr};
   void* memory_{nullptr};
