@@ -846,18 +846,6 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   s.eta_min = Refine(u, 0, j_min, -1);
   s.eta_max = Refine(u, 0, j_max, +1);
   s.amp_h1 = std::hypot(u[A(1)], u[B(1)]);
-  double mean = 0.0, mean_square = 0.0;
-  if (LoadMomentsAcrossSwitches(u, omega, &mean, &mean_square)) {
-    s.mean_load = mean;
-    s.ft_rms = std::sqrt(std::max(mean_square - mean * mean, 0.0));
-  } else {
-    for (int j = 0; j < samples_; ++j) mean += w.f(0, j);
-    mean /= samples_;
-    double variance = 0.0;
-    for (int j = 0; j < samples_; ++j) variance += (w.f(0, j) - mean) * (w.f(0, j) - mean);
-    s.mean_load = mean;
-    s.ft_rms = std::sqrt(variance / samples_);
-  }
   if (affine_gaps_ && n_ == 1) {
     // One degree of freedom and gaps affine in it: each gap is least where q is least (or,
     // for a negative gradient, greatest), both just located.
@@ -868,6 +856,20 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
     }
   } else {
     s.min_gap = model_.num_contacts() > 0 ? MinGapOfSamples(u, nullptr, nullptr) : INFINITY;
+  }
+  // Where every contact stays closed the load is smooth: its samples' mean is spectrally
+  // accurate (and the switches' scan, 2 % of the benchmark curve, is skipped).
+  double mean = 0.0, mean_square = 0.0;
+  if (s.min_gap <= 0.0 && LoadMomentsAcrossSwitches(u, omega, &mean, &mean_square)) {
+    s.mean_load = mean;
+    s.ft_rms = std::sqrt(std::max(mean_square - mean * mean, 0.0));
+  } else {
+    for (int j = 0; j < samples_; ++j) mean += w.f(0, j);
+    mean /= samples_;
+    double variance = 0.0;
+    for (int j = 0; j < samples_; ++j) variance += (w.f(0, j) - mean) * (w.f(0, j) - mean);
+    s.mean_load = mean;
+    s.ft_rms = std::sqrt(variance / samples_);
   }
   s.truncation_estimate = TruncationEstimate(u);
   return s;
