@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -582,35 +583,6 @@ void SeriesJet(const double* c, int harmonics, double phi, double jet[3]) {
   jet[2] = d2;
 }
 
-// The series c (H harmonics) and its phase derivative at `count` phases, all at once: the
-// phases' rotations advance together, a loop over the phases the compiler vectorises
-// (SeriesJet's recurrence per phase is a serial chain; eight phases held in registers across
-// the harmonics were not vectorised, and cost twice as much). scratch: 4 count doubles.
-__attribute__((target_clones("avx2", "default"))) void SeriesAtPhases(
-    const double* __restrict c, int harmonics, const double* __restrict phi, int count,
-    double* __restrict value, double* __restrict slope, double* __restrict scratch) {
-  double* __restrict cos_step = scratch;
-  double* __restrict sin_step = scratch + count;
-  double* __restrict ck = scratch + 2 * count;
-  double* __restrict sk = scratch + 3 * count;
-  for (int j = 0; j < count; ++j) {
-    cos_step[j] = ck[j] = std::cos(phi[j]);
-    sin_step[j] = sk[j] = std::sin(phi[j]);
-    value[j] = c[0];
-    slope[j] = 0.0;
-  }
-  for (int k = 1; k <= harmonics; ++k) {
-    const double a = c[A(k)], b = c[B(k)], ka = k * a, kb = k * b;
-    for (int j = 0; j < count; ++j) {
-      value[j] += a * ck[j] + b * sk[j];
-      slope[j] += kb * ck[j] - ka * sk[j];
-      const double c_next = ck[j] * cos_step[j] - sk[j] * sin_step[j];
-      sk[j] = sk[j] * cos_step[j] + ck[j] * sin_step[j];
-      ck[j] = c_next;
-    }
-  }
-}
-
 // y <- (A^-1)^steps y, normalised after each step, for A upper Hessenberg (overwritten by its
 // factors): Gaussian elimination with pivoting between adjacent rows, O(m^2) where a general
 // LU (Eigen's complex PartialPivLU) had cost more than the eigenvectors it replaced. A pivot
@@ -882,8 +854,8 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
   // (phi - phi_switch)^(3/2): the samples' error is then O(1/N), 2e-5 in ft_rms at H = 128 to
   // 512 on an impacting orbit of sigma = 0.018, zeta = 0.005, where the orbit itself had
   // converged to 1e-8. Here the period is cut at the switches (the affine gaps' zeros, on
-  // their series) and each piece integrated by mapped Gauss-Legendre panels, a panel per
-  // period of the H-th harmonic: the series' own accuracy.
+  // their series) and each piece integrated by mapped Gauss-Legendre panels: the series' own
+  // accuracy.
   if (!affine_gaps_ || model_.num_contacts() == 0) return false;
   Work& w = *work_;
   const int m = 2 * harmonics_ + 1;
@@ -937,14 +909,53 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
     AppendMappedPanels(rule, a, b, panels, &phase, &weight);
   }
   const Eigen::Index count = static_cast<Eigen::Index>(phase.size());
+  // The series and its derivative at the nodes, interpolated from their samples (w.q and
+  // w.dq_dphi): they are trigonometric polynomials of degree H <= N/3, which 12-point Lagrange
+  // interpolation on the uniform grid reproduces to about (2 pi H/N)^12/12! of their top
+  // harmonics (1e-5 of those at N = 3H, 5e-7 at 4H; in contact loss they are ~1e-7). The
+  // series evaluated at each node had cost O(H) a node, 28 % of a bouncing curve.
+  constexpr int kStencil = 12;
+  // 1 / prod_(k != i) (i - k) for the points 0..11.
+  static const std::array<double, kStencil> kDenominator = [] {
+    std::array<double, kStencil> d{};
+    for (int i = 0; i < kStencil; ++i) {
+      double product = 1.0;
+      for (int k = 0; k < kStencil; ++k) {
+        if (k != i) product *= i - k;
+      }
+      d[static_cast<size_t>(i)] = 1.0 / product;
+    }
+    return d;
+  }();
+  double lagrange[kStencil], left[kStencil], right[kStencil];
+  int index[kStencil];
   Matrix q(n_, count), v(n_, count), f(n_, count);
-  Vector value(count), slope(count);
-  std::vector<double> scratch(static_cast<size_t>(4 * count));
-  for (int d = 0; d < n_; ++d) {
-    SeriesAtPhases(u.data() + d * m, harmonics_, phase.data(), static_cast<int>(count),
-                   value.data(), slope.data(), scratch.data());
-    q.row(d) = value.transpose();
-    v.row(d) = omega * slope.transpose();
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const double position = phase[static_cast<size_t>(j)] / spacing;
+    const double cell = std::floor(position);
+    const int first = static_cast<int>(cell) - kStencil / 2 + 1;
+    const double t = position - cell + kStencil / 2 - 1;  // in [5, 6): the stencil's middle
+    // L_i(t) = prod_(m < i) (t - m) prod_(m > i) (t - m) / prod_(m != i) (i - m).
+    left[0] = right[kStencil - 1] = 1.0;
+    for (int i = 1; i < kStencil; ++i) left[i] = left[i - 1] * (t - (i - 1));
+    for (int i = kStencil - 2; i >= 0; --i) right[i] = right[i + 1] * (t - (i + 1));
+    for (int i = 0; i < kStencil; ++i) {
+      lagrange[i] = left[i] * right[i] * kDenominator[static_cast<size_t>(i)];
+    }
+    // The stencil's samples, wrapped around the period only near its ends.
+    const bool inside = first >= 0 && first + kStencil <= samples_;
+    for (int i = 0; i < kStencil; ++i) {
+      index[i] = inside ? first + i : ((first + i) % samples_ + samples_) % samples_;
+    }
+    for (int d = 0; d < n_; ++d) {
+      double value = 0.0, slope = 0.0;
+      for (int i = 0; i < kStencil; ++i) {
+        value += lagrange[i] * w.q(d, index[i]);
+        slope += lagrange[i] * w.dq_dphi(d, index[i]);
+      }
+      q(d, j) = value;
+      v(d, j) = omega * slope;
+    }
   }
   model_.NaturalForceSamples(q, v, &f, nullptr, nullptr, &w.force_scratch);
   double sum = 0.0, sum_square = 0.0;

@@ -214,7 +214,8 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   double MinGap(const Vector& u, double* phase, int* contact) const;
   double MinGapOfSamples(const Vector& u, double* phase, int* contact) const;
   // The contact load's mean and mean square over the period, integrated piecewise between the
-  // switches where a contact opens (w.q holding u's samples); false without switches.
+  // switches where a contact opens (w.q and w.dq_dphi holding u's samples: Sample without the
+  // damping taken apart); false without switches.
   bool LoadMomentsAcrossSwitches(const Vector& u, double omega, double* mean,
                                  double* mean_square) const;
 
