@@ -84,9 +84,15 @@ std::string ContactLossWarning(const FrequencyResponse& r, bool shooting,
     if (f.refined_by.empty()) consider(f.orbit);  // a refined fold is shooting's, exact
   }
   if (count == 0) return "";
+  // The estimate reads the first omitted harmonic, which understates the algebraic tail of
+  // an impacting orbit: against shooting the rig's such points are off by up to 1.3e-6 at
+  // H = 128 (docs/validation.md), where their estimates read 2e-9 to 5e-9.
   return "contact loss on " + std::to_string(count) + (count == 1 ? " orbit" : " orbits") +
          ": harmonic balance of the impacting contact converges slowly in H (largest "
-         "truncation estimate " + Num(worst, 2) + "); treat those results as approximate";
+         "truncation estimate " +
+         Num(worst, 2) +
+         ", which understates the error there: about "
+         "1e-6 at H = 128); treat those results as approximate, or use --method shooting";
 }
 
 // Shared by frf and jumps: the physical problem, the numerical options, the output.

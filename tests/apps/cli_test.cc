@@ -475,6 +475,29 @@ TEST(Cli, FrfWarnsWhenItsCurveEndsShortOfItsBound) {
   }
 }
 
+TEST(Cli, FrfWarnsThatHarmonicBalanceIsApproximateWhereTheContactOpens) {
+  // The rig's curve loses contact near its jump-down fold; harmonic balance's error there
+  // (~1e-6 at H = 128 against shooting) is far above its truncation estimate, and the
+  // warning says so and where the exact values are. Shooting's curve warns of nothing.
+  const Result r = RunCli("frf --no-stability --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  bool said = false;
+  for (const auto& w : j["warnings"]) {
+    const std::string text = w.get<std::string>();
+    said = said ||
+           (text.find("contact loss on ") == 0 && text.find("understates") != std::string::npos &&
+            text.find("--method shooting") != std::string::npos);
+  }
+  EXPECT_TRUE(said) << j["warnings"];
+  const Result exact = RunCli("frf --no-stability --method shooting --json");
+  ASSERT_EQ(exact.status, 0) << exact.err;
+  const nlohmann::json e = nlohmann::json::parse(exact.out);
+  for (const auto& w : e["warnings"]) {
+    EXPECT_EQ(w.get<std::string>().find("contact loss on "), std::string::npos) << w;
+  }
+}
+
 TEST(Cli, FrfTracesTheBranchFromTheOtherEndWhenItsBranchTurnsBack) {
   // sigma = 0.3 at the rig's zeta: the branch from omega = 0.6 impacts, folds at 0.836 and
   // returns to 0.6. The rest of [0.6, 2.5] lies on the branch from 2.5 down, which frf traces
