@@ -895,21 +895,7 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
   }
   if (switches.empty()) return false;
   std::sort(switches.begin(), switches.end());
-  // Twelve nodes for three periods of the H-th harmonic: the rms moved by 2e-11 from ten for
-  // one on the rig's impacting orbits (ten for two: 6e-12; for four: 2.4e-9).
-  constexpr double kWavesPerPanel = 3.0;
-  static const QuadratureRule rule = GaussLegendre(12);
-  std::vector<double> phase, weight;
-  for (size_t k = 0; k < switches.size(); ++k) {
-    const double a = switches[k];
-    const double b = k + 1 < switches.size() ? switches[k + 1] : switches[0] + period;
-    if (!(b > a)) continue;
-    const int panels =
-        std::max(1, static_cast<int>(std::ceil((b - a) * harmonics_ / (kWavesPerPanel * period))));
-    AppendMappedPanels(rule, a, b, panels, &phase, &weight);
-  }
-  const Eigen::Index count = static_cast<Eigen::Index>(phase.size());
-  // The series and its derivative at the nodes, interpolated from their samples (w.q and
+  // The series and its derivative at a phase, interpolated from their samples (w.q and
   // w.dq_dphi): they are trigonometric polynomials of degree H <= N/3, which 12-point Lagrange
   // interpolation on the uniform grid reproduces to about (2 pi H/N)^12/12! of their top
   // harmonics (1e-5 of those at N = 3H, 5e-7 at 4H; in contact loss they are ~1e-7). The
@@ -927,11 +913,10 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
     }
     return d;
   }();
-  double lagrange[kStencil], left[kStencil], right[kStencil];
-  int index[kStencil];
-  Matrix q(n_, count), v(n_, count), f(n_, count);
-  for (Eigen::Index j = 0; j < count; ++j) {
-    const double position = phase[static_cast<size_t>(j)] / spacing;
+  const auto interpolate = [&](double phi, double* q_at, double* v_at) {
+    double lagrange[kStencil], left[kStencil], right[kStencil];
+    int index[kStencil];
+    const double position = phi / spacing;
     const double cell = std::floor(position);
     const int first = static_cast<int>(cell) - kStencil / 2 + 1;
     const double t = position - cell + kStencil / 2 - 1;  // in [5, 6): the stencil's middle
@@ -953,9 +938,31 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
         value += lagrange[i] * w.q(d, index[i]);
         slope += lagrange[i] * w.dq_dphi(d, index[i]);
       }
-      q(d, j) = value;
-      v(d, j) = omega * slope;
+      q_at[d] = value;
+      v_at[d] = omega * slope;
     }
+  };
+  // Twelve nodes for three periods of the H-th harmonic: the rms moved by 2e-11 from ten for
+  // one on the rig's impacting orbits (ten for two: 6e-12; for four: 2.4e-9). A piece in
+  // flight, where the model's force vanishes (Oscillator::IsForceFree), adds nothing.
+  constexpr double kWavesPerPanel = 3.0;
+  static const QuadratureRule rule = GaussLegendre(12);
+  std::vector<double> phase, weight;
+  Vector q_middle(n_), v_middle(n_);
+  for (size_t k = 0; k < switches.size(); ++k) {
+    const double a = switches[k];
+    const double b = k + 1 < switches.size() ? switches[k + 1] : switches[0] + period;
+    if (!(b > a)) continue;
+    interpolate(0.5 * (a + b), q_middle.data(), v_middle.data());
+    if (model_.IsForceFree(model_.StateAt(q_middle, v_middle))) continue;
+    const int panels =
+        std::max(1, static_cast<int>(std::ceil((b - a) * harmonics_ / (kWavesPerPanel * period))));
+    AppendMappedPanels(rule, a, b, panels, &phase, &weight);
+  }
+  const Eigen::Index count = static_cast<Eigen::Index>(phase.size());
+  Matrix q(n_, count), v(n_, count), f(n_, count);
+  for (Eigen::Index j = 0; j < count; ++j) {
+    interpolate(phase[static_cast<size_t>(j)], &q(0, j), &v(0, j));  // column j: contiguous
   }
   model_.NaturalForceSamples(q, v, &f, nullptr, nullptr, &w.force_scratch);
   double sum = 0.0, sum_square = 0.0;
