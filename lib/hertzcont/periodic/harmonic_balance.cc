@@ -954,7 +954,22 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
     const double b = k + 1 < switches.size() ? switches[k + 1] : switches[0] + period;
     if (!(b > a)) continue;
     interpolate(0.5 * (a + b), q_middle.data(), v_middle.data());
-    if (model_.IsForceFree(model_.StateAt(q_middle, v_middle))) continue;
+    const ContactState middle = model_.StateAt(q_middle, v_middle);
+    if (model_.IsForceFree(middle)) {
+      // In flight at its middle, and at every sample inside it (a closing between two samples
+      // would have left its switches unseen, and its load in this piece).
+      bool flight = true;
+      for (int j = static_cast<int>(std::ceil(a / spacing));
+           flight && j <= static_cast<int>(std::floor(b / spacing)); ++j) {
+        const int sample = j % samples_;
+        for (int i = 0; i < model_.num_contacts() && flight; ++i) {
+          double gap = gap_offset_[i];
+          for (int d = 0; d < n_; ++d) gap += gap_gradient_(i, d) * w.q(d, sample);
+          flight = (gap < 0.0) == (((middle >> i) & 1u) != 0);
+        }
+      }
+      if (flight) continue;
+    }
     const int panels =
         std::max(1, static_cast<int>(std::ceil((b - a) * harmonics_ / (kWavesPerPanel * period))));
     AppendMappedPanels(rule, a, b, panels, &phase, &weight);
