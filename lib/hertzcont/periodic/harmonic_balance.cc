@@ -942,9 +942,10 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
       v_at[d] = omega * slope;
     }
   };
-  // Twelve nodes for three periods of the H-th harmonic: the rms moved by 2e-11 from ten for
-  // one on the rig's impacting orbits (ten for two: 6e-12; for four: 2.4e-9). A piece in
-  // flight, where the model's force vanishes (Oscillator::IsForceFree), adds nothing.
+  // Twelve nodes per three periods of the H-th harmonic: ft_rms within 2e-11 of ten nodes per
+  // period on the rig's impacting orbits (ten per two: 6e-12; per four: 2.4e-9), within 7e-10
+  // of twelve per period over a bouncing curve. A piece in flight, where the model's force
+  // vanishes (Oscillator::IsForceFree), adds nothing.
   constexpr double kWavesPerPanel = 3.0;
   static const QuadratureRule rule = GaussLegendre(12);
   std::vector<double> phase, weight;
