@@ -569,6 +569,25 @@ struct Rotation {
   }
 };
 
+// The end weights e_0..e_(r-1) (in units of the spacing; 1 further in) of the trapezoidal rule
+// with Gregory's end corrections of order r, exact for polynomials of degree r. The corrections
+// d_j = e_j - 1 are local to each end: a rule exact on [0, M] and on [0, M + 1] is exact on the
+// step between, sum_j d_j (q(j) - q(j + 1)) + q(0) = integral of q over [0, 1] for q(x) = x^p,
+// p = 1..r (p = 0 holds for any d). r = 3 gives 3/8, 7/6, 23/24.
+template <int r>
+std::array<double, r> GregoryWeights() {
+  Matrix system(r, r);
+  Vector rhs(r);
+  for (int p = 1; p <= r; ++p) {
+    rhs[p - 1] = 1.0 / (p + 1);
+    for (int j = 0; j < r; ++j) system(p - 1, j) = std::pow(j, p) - std::pow(j + 1, p);
+  }
+  const Vector d = system.fullPivLu().solve(rhs);
+  std::array<double, r> weights{};
+  for (int j = 0; j < r; ++j) weights[static_cast<size_t>(j)] = 1.0 + d[j];
+  return weights;
+}
+
 void SeriesJet(const double* c, int harmonics, double phi, double jet[3]) {
   Rotation e(phi);
   double v = c[0], d1 = 0.0, d2 = 0.0;
@@ -942,12 +961,20 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
       v_at[d] = omega * slope;
     }
   };
-  // Twelve nodes per three periods of the H-th harmonic: ft_rms within 2e-11 of ten nodes per
-  // period on the rig's impacting orbits (ten per two: 6e-12; per four: 2.4e-9), within 7e-10
-  // of twelve per period over a bouncing curve. A piece in flight, where the model's force
+  // Gauss nodes, twelve per three periods of the H-th harmonic, near the switches (all of a
+  // short piece): with the summed middles, ft_rms within 4e-12 of ten nodes per period
+  // throughout on the rig's impacting orbits, 1.6e-10 of twelve over a bouncing curve (Gauss
+  // throughout at this density: 2e-11 and 7e-10). A piece in flight, where the model's force
   // vanishes (Oscillator::IsForceFree), adds nothing.
   constexpr double kWavesPerPanel = 3.0;
   static const QuadratureRule rule = GaussLegendre(12);
+  // Samples kept between a switch and the summed middle of its piece, and the end
+  // corrections' order: their error is about h^(r+1) f^(r+1) at the middle's ends, where
+  // f^(r+1) ~ (k h)^(1/2 - r) at k samples from the switch: h^(3/2) k^(-15/2) for r = 8, 1e-11
+  // at k = 12 and N = 512 (h = 0.012).
+  constexpr int kMargin = 12, kGregoryOrder = 8;
+  static const std::array<double, kGregoryOrder> gregory = GregoryWeights<kGregoryOrder>();
+  double sampled_sum = 0.0, sampled_square = 0.0;
   std::vector<double> phase, weight;
   Vector q_middle(n_), v_middle(n_);
   for (size_t k = 0; k < switches.size(); ++k) {
@@ -971,9 +998,29 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
       }
       if (flight) continue;
     }
-    const int panels =
-        std::max(1, static_cast<int>(std::ceil((b - a) * harmonics_ / (kWavesPerPanel * period))));
-    AppendMappedPanels(rule, a, b, panels, &phase, &weight);
+    const auto gauss = [&](double from, double to) {
+      const int panels = std::max(
+          1, static_cast<int>(std::ceil((to - from) * harmonics_ / (kWavesPerPanel * period))));
+      AppendMappedPanels(rule, from, to, panels, &phase, &weight);
+    };
+    // The piece's middle, kMargin samples or more from either switch, is smooth: its samples
+    // of the load are summed by the trapezoidal rule with Gregory's end corrections; only the
+    // ends, where the load starts like (phi - phi_switch)^(3/2), take Gauss nodes.
+    const int first = static_cast<int>(std::ceil(a / spacing)) + kMargin;
+    const int last = static_cast<int>(std::floor(b / spacing)) - kMargin;
+    if (last - first < 2 * kGregoryOrder) {
+      gauss(a, b);
+      continue;
+    }
+    gauss(a, first * spacing);
+    gauss(last * spacing, b);
+    for (int j = first; j <= last; ++j) {
+      const int from_end = std::min(j - first, last - j);
+      const double factor = from_end < kGregoryOrder ? gregory[static_cast<size_t>(from_end)] : 1.0;
+      const double load = w.f(0, j % samples_);
+      sampled_sum += factor * spacing * load;
+      sampled_square += factor * spacing * load * load;
+    }
   }
   const Eigen::Index count = static_cast<Eigen::Index>(phase.size());
   Matrix q(n_, count), v(n_, count), f(n_, count);
@@ -986,8 +1033,8 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
     sum += weight[static_cast<size_t>(j)] * f(0, j);
     sum_square += weight[static_cast<size_t>(j)] * f(0, j) * f(0, j);
   }
-  *mean = sum / period;
-  *mean_square = sum_square / period;
+  *mean = (sum + sampled_sum) / period;
+  *mean_square = (sum_square + sampled_square) / period;
   return std::isfinite(*mean) && std::isfinite(*mean_square);
 }
 
