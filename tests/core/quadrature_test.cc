@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -82,6 +83,39 @@ TEST(MappedPanels, IntegrateAPeriodicFunctionOverPanels) {
   // Appending keeps what was there: a second interval.
   AppendMappedPanels(GaussLegendre(10), 2.0 * std::numbers::pi, 3.0 * std::numbers::pi, 4, &x, &w);
   EXPECT_NEAR(Integrate(x, w, [](double) { return 1.0; }), 3.0 * std::numbers::pi, 1e-13);
+}
+
+// r = 3 is the classical 3/8, 7/6, 23/24; every order integrates x^p, p < r, exactly on
+// intervals of any length from 2r points, and misses x^r for even r (x^(r+1) for odd r).
+TEST(GregoryEndWeights, AreTheClassicalOnesAndExactToTheirDegree) {
+  const std::vector<double> three = GregoryEndWeights(3);
+  ASSERT_EQ(three.size(), 3u);
+  EXPECT_NEAR(three[0], 3.0 / 8.0, 1e-14);
+  EXPECT_NEAR(three[1], 7.0 / 6.0, 1e-14);
+  EXPECT_NEAR(three[2], 23.0 / 24.0, 1e-14);
+  for (const int r : {2, 5, 8}) {  // 2r points: the ends' weights meet
+    const std::vector<double> e = GregoryEndWeights(r);
+    for (const int points : {2 * r, 2 * r + 3, 60}) {
+      const int m = points - 1;
+      const int missed = r % 2 == 0 ? r : r + 1;
+      for (int p = 0; p <= missed; ++p) {
+        double sum = 0.0;
+        for (int j = 0; j <= m; ++j) {
+          const int from_end = std::min(j, m - j);
+          const double w = from_end < r ? e[static_cast<size_t>(from_end)] : 1.0;
+          sum += w * std::pow(static_cast<double>(j) / m, p);
+        }
+        const double error = sum / m - 1.0 / (p + 1);
+        if (p < missed) {
+          EXPECT_NEAR(error, 0.0, 1e-12) << "r = " << r << ", points " << points << ", p " << p;
+        } else if (points < 60) {  // on 60 points the miss is O(h^r) small: 7e-14 at r = 8
+          EXPECT_GT(std::abs(error), 1e-12) << "r = " << r << ", points " << points;
+        }
+      }
+    }
+  }
+  EXPECT_THROW(GregoryEndWeights(0), std::invalid_argument);
+  EXPECT_THROW(GregoryEndWeights(13), std::invalid_argument);
 }
 
 }  // namespace

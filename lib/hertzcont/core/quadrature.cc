@@ -1,10 +1,12 @@
 #include "hertzcont/core/quadrature.h"
 
+#include <Eigen/LU>
 #include <cmath>
 #include <numbers>
 #include <string>
 
 #include "hertzcont/core/check.h"
+#include "hertzcont/core/types.h"
 
 namespace hertzcont {
 
@@ -54,6 +56,26 @@ void AppendMappedPanels(const QuadratureRule& rule, double a, double b, int pane
       w->push_back(0.5 * width * slope * rule.weights[i]);
     }
   }
+}
+
+std::vector<double> GregoryEndWeights(int r) {
+  std::string why;
+  RequireArgument(CheckField(r >= 1 && r <= 12, "r", r, "lie in [1, 12]", &why), why);
+  // Euler-Maclaurin: the trapezoidal rule on [0, M] errs by sum_k B_2k / (2k)! (q^(2k-1)(M) -
+  // q^(2k-1)(0)). The left end's corrections d_j (e_0 = 1/2 + d_0, e_j = 1 + d_j) cancel its
+  // part for q(x) = x^p, p < r: sum_j d_j j^p = B_(p+1) / (p+1) for odd p, 0 for even p.
+  constexpr double kBernoulli[] = {1.0 / 6.0,   -1.0 / 30.0, 1.0 / 42.0,
+                                   -1.0 / 30.0, 5.0 / 66.0,  -691.0 / 2730.0};  // B_2 .. B_12
+  Matrix system(r, r);
+  Vector rhs(r);
+  for (int p = 0; p < r; ++p) {
+    rhs[p] = p % 2 == 1 ? kBernoulli[(p - 1) / 2] / (p + 1) : 0.0;
+    for (int j = 0; j < r; ++j) system(p, j) = p == 0 ? 1.0 : std::pow(j, p);
+  }
+  const Vector d = system.fullPivLu().solve(rhs);
+  std::vector<double> weights(static_cast<size_t>(r));
+  for (int j = 0; j < r; ++j) weights[static_cast<size_t>(j)] = (j == 0 ? 0.5 : 1.0) + d[j];
+  return weights;
 }
 
 }  // namespace hertzcont

@@ -22,4 +22,12 @@ QuadratureRule GaussLegendre(int n);
 void AppendMappedPanels(const QuadratureRule& rule, double a, double b, int panels,
                         std::vector<double>* x, std::vector<double>* w);
 
+/// The end weights e_0..e_(r-1), in units of the spacing, of the trapezoidal rule with
+/// Gregory's end corrections of order r: sum_j w_j f(j) with w_j = e_j at the first r points,
+/// mirrored at the last r and 1 between, exact for polynomials of degree below r (r too for
+/// odd r) on any interval of 2r points or more: O(h^r) for a smooth integrand sampled
+/// uniformly on a non-periodic interval. r = 3 gives 3/8, 7/6, 23/24.
+/// r in [1, 12]; throws std::invalid_argument otherwise.
+std::vector<double> GregoryEndWeights(int r);
+
 }  // namespace hertzcont

@@ -569,25 +569,6 @@ struct Rotation {
   }
 };
 
-// The end weights e_0..e_(r-1) (in units of the spacing; 1 further in) of the trapezoidal rule
-// with Gregory's end corrections of order r, exact for polynomials of degree r. The corrections
-// d_j = e_j - 1 are local to each end: a rule exact on [0, M] and on [0, M + 1] is exact on the
-// step between, sum_j d_j (q(j) - q(j + 1)) + q(0) = integral of q over [0, 1] for q(x) = x^p,
-// p = 1..r (p = 0 holds for any d). r = 3 gives 3/8, 7/6, 23/24.
-template <int r>
-std::array<double, r> GregoryWeights() {
-  Matrix system(r, r);
-  Vector rhs(r);
-  for (int p = 1; p <= r; ++p) {
-    rhs[p - 1] = 1.0 / (p + 1);
-    for (int j = 0; j < r; ++j) system(p - 1, j) = std::pow(j, p) - std::pow(j + 1, p);
-  }
-  const Vector d = system.fullPivLu().solve(rhs);
-  std::array<double, r> weights{};
-  for (int j = 0; j < r; ++j) weights[static_cast<size_t>(j)] = 1.0 + d[j];
-  return weights;
-}
-
 void SeriesJet(const double* c, int harmonics, double phi, double jet[3]) {
   Rotation e(phi);
   double v = c[0], d1 = 0.0, d2 = 0.0;
@@ -969,11 +950,11 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
   constexpr double kWavesPerPanel = 3.0;
   static const QuadratureRule rule = GaussLegendre(12);
   // Samples kept between a switch and the summed middle of its piece, and the end
-  // corrections' order: their error is about h^(r+1) f^(r+1) at the middle's ends, where
-  // f^(r+1) ~ (k h)^(1/2 - r) at k samples from the switch: h^(3/2) k^(-15/2) for r = 8, 1e-11
+  // corrections' order: their error is about h^r f^(r) at the middle's ends, where
+  // f^(r) ~ (k h)^(3/2 - r) at k samples from the switch: h^(3/2) k^(-13/2) for r = 8, 1.4e-10
   // at k = 12 and N = 512 (h = 0.012).
   constexpr int kMargin = 12, kGregoryOrder = 8;
-  static const std::array<double, kGregoryOrder> gregory = GregoryWeights<kGregoryOrder>();
+  static const std::vector<double> gregory = GregoryEndWeights(kGregoryOrder);
   double sampled_sum = 0.0, sampled_square = 0.0;
   std::vector<double> phase, weight;
   Vector q_middle(n_), v_middle(n_);
