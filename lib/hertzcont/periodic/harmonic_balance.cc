@@ -847,6 +847,20 @@ OrbitSummary HarmonicBalance::Summarize(const Vector& u, double lambda) const {
   return s;
 }
 
+void HarmonicBalance::AffineGapSeries(const Vector& u, int contact) const {
+  Work& w = *work_;
+  const int m = 2 * harmonics_ + 1;
+  w.gap_series.setZero();
+  for (int d = 0; d < n_; ++d) w.gap_series += gap_gradient_(contact, d) * u.segment(d * m, m);
+  w.gap_series[0] += gap_offset_[contact];
+}
+
+double HarmonicBalance::AffineGapAtSample(int contact, int sample) const {
+  double value = gap_offset_[contact];
+  for (int d = 0; d < n_; ++d) value += gap_gradient_(contact, d) * work_->q(d, sample);
+  return value;
+}
+
 bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, double* mean,
                                                 double* mean_square) const {
   // The uniform samples' mean is spectrally accurate for a smooth periodic load, but where a
@@ -858,20 +872,12 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
   // accuracy.
   if (!affine_gaps_ || model_.num_contacts() == 0) return false;
   Work& w = *work_;
-  const int m = 2 * harmonics_ + 1;
   const double period = 2.0 * std::numbers::pi, spacing = period / samples_;
   std::vector<double> switches;
   for (int i = 0; i < model_.num_contacts(); ++i) {
-    w.gap_series.setZero();
-    for (int d = 0; d < n_; ++d) w.gap_series += gap_gradient_(i, d) * u.segment(d * m, m);
-    w.gap_series[0] += gap_offset_[i];
-    const auto sample_gap = [&](int j) {
-      double value = gap_offset_[i];
-      for (int d = 0; d < n_; ++d) value += gap_gradient_(i, d) * w.q(d, j);
-      return value;
-    };
+    AffineGapSeries(u, i);
     for (int j = 0; j < samples_; ++j) {
-      const double g0 = sample_gap(j), g1 = sample_gap((j + 1) % samples_);
+      const double g0 = AffineGapAtSample(i, j), g1 = AffineGapAtSample(i, (j + 1) % samples_);
       if ((g0 > 0.0) == (g1 > 0.0)) continue;
       // Newton on the series, kept inside the samples' bracket by bisection.
       double lo = j * spacing, hi = lo + spacing;
@@ -972,9 +978,7 @@ bool HarmonicBalance::LoadMomentsAcrossSwitches(const Vector& u, double omega, d
            flight && j <= static_cast<int>(std::floor(b / spacing)); ++j) {
         const int sample = j % samples_;
         for (int i = 0; i < model_.num_contacts() && flight; ++i) {
-          double gap = gap_offset_[i];
-          for (int d = 0; d < n_; ++d) gap += gap_gradient_(i, d) * w.q(d, sample);
-          flight = (gap < 0.0) == (((middle >> i) & 1u) != 0);
+          flight = (AffineGapAtSample(i, sample) < 0.0) == (((middle >> i) & 1u) != 0);
         }
       }
       if (flight) continue;
@@ -1070,17 +1074,9 @@ double HarmonicBalance::MinGapOfSamples(const Vector& u, double* phase, int* con
     // Gap i along the orbit: at a sample (positions in w.q), and its value and first two
     // phase derivatives at phi. Affine gaps, offset_i + sum_d G_id q_d(phi), are a Fourier
     // series themselves: no model call per sample or iteration.
-    if (affine) {
-      w.gap_series.setZero();
-      for (int d = 0; d < n_; ++d) w.gap_series += gap_gradient_(i, d) * u.segment(d * m, m);
-      w.gap_series[0] += gap_offset_[i];
-    }
+    if (affine) AffineGapSeries(u, i);
     const auto sample_gap = [&](int j) {
-      if (affine) {
-        double value = gap_offset_[i];
-        for (int d = 0; d < n_; ++d) value += gap_gradient_(i, d) * w.q(d, j);
-        return value;
-      }
+      if (affine) return AffineGapAtSample(i, j);
       w.qj = w.q.col(j);  // into the work vector: no temporary per sample
       model_.Gaps(w.qj, &w.gaps, nullptr);
       return w.gaps[i];

@@ -213,6 +213,10 @@ class HarmonicBalance final : public ContinuationProblem, public TwoParameterPer
   double MinGap(const Vector& u) const;
   double MinGap(const Vector& u, double* phase, int* contact) const;
   double MinGapOfSamples(const Vector& u, double* phase, int* contact) const;
+  // Affine gaps (affine_gaps_): contact i's gap as a Fourier series, into w.gap_series, and at
+  // a sample of the positions w.q holds.
+  void AffineGapSeries(const Vector& u, int contact) const;
+  double AffineGapAtSample(int contact, int sample) const;
   // The contact load's mean and mean square over the period, integrated piecewise between the
   // switches where a contact opens (w.q and w.dq_dphi holding u's samples: Sample without the
   // damping taken apart); false without switches.
